@@ -1,0 +1,72 @@
+// mograph: the command line face of the core. Subcommands live in cli/cmd_*.cpp.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <utility>
+#include <vector>
+#include <unistd.h>
+
+#include "commands.hpp"
+#include "mograph/error.hpp"
+
+namespace mograph::cli {
+
+static std::vector<std::pair<std::string, CommandSetup>>& registry() {
+    static std::vector<std::pair<std::string, CommandSetup>> r;
+    return r;
+}
+
+int register_command(const char* name, CommandSetup setup) {
+    registry().emplace_back(name, setup);
+    return int(registry().size());
+}
+
+double now_seconds() {
+    using namespace std::chrono;
+    return duration<double>(steady_clock::now().time_since_epoch()).count();
+}
+
+ProgressBar::ProgressBar(bool enabled) : enabled_(enabled && isatty(2)) { start_ = now_seconds(); }
+
+void ProgressBar::operator()(const std::string& stage, double fraction) {
+    if (!enabled_) return;
+    double t = now_seconds();
+    if (stage != stage_) { if (!stage_.empty()) std::fputc('\n', stderr); stage_ = stage; start_ = t; last_draw_ = -1; }
+    if (fraction < 1.0 && last_draw_ >= 0 && t - last_draw_ < 0.1) return;
+    last_draw_ = t;
+    fraction = std::clamp(fraction, 0.0, 1.0);
+    const int width = 30;
+    int fill = int(fraction * width + 0.5);
+    std::fprintf(stderr, "\r%-8s [%s%s] %3d%%  %.1f s", stage.c_str(), std::string(fill, '#').c_str(),
+                 std::string(width - fill, '.').c_str(), int(fraction * 100 + 0.5), t - start_);
+    std::fflush(stderr);
+}
+
+void ProgressBar::done() {
+    if (enabled_ && !stage_.empty()) std::fputc('\n', stderr);
+    stage_.clear();
+}
+
+}  // namespace mograph::cli
+
+int main(int argc, char** argv) {
+    CLI::App app{"mograph: motion graphs from motion capture, and reinforcement learning to walk them"};
+    app.require_subcommand(1);
+    auto& reg = mograph::cli::registry();
+    std::sort(reg.begin(), reg.end());
+    for (auto& [name, setup] : reg) setup(app);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        int code = app.exit(e);
+        return code == 0 ? 0 : 2;
+    } catch (const mograph::InputError& e) {
+        std::cerr << "mograph: " << e.what() << "\n";
+        return 2;
+    } catch (const std::exception& e) {
+        std::cerr << "mograph: error: " << e.what() << "\n";
+        return 1;
+    }
+    return 0;
+}

@@ -1,0 +1,60 @@
+// The motion graph (Kovar et al. 2002, seed §2.1): nodes are choice frames, edges are clips.
+// Building lives in graph_build.hpp; this header is the data every later stage (RL, synthesis,
+// server, browser) reads.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "mograph/motion.hpp"
+
+namespace mograph {
+
+struct GraphParams {
+    double fps = 30.0;             // clips are resampled to this rate before the grid
+    double window_seconds = 1.0 / 3.0;  // Kovar window k (also the blend length unless set)
+    double blend_seconds = 0.0;    // transition length; 0 = same as the window
+    double ratio = 0.2;            // keep the best fraction of local minima (paper: 0.2/0.25/0.5)
+    double threshold = 0.0;        // absolute distance threshold; 0 = none
+    int min_clip_gap_frames = 0;   // same-clip pairs with |i - j| below this are trivial; 0 = window
+};
+
+struct GraphNode {
+    int clip = 0;                  // index into MotionGraph::clips
+    int frame = 0;                 // frame of that clip where a choice can be made
+};
+
+enum class EdgeKind : uint8_t { Original, Transition };
+
+struct GraphEdge {
+    int from = 0, to = 0;          // node indices
+    EdgeKind kind = EdgeKind::Original;
+    // Original: frames [a_first, a_last] of clip_a. Transition: frames [a_first, a_last] of clip_a
+    // blended (Eq.2-3) into frames [b_first, b_last] of clip_b (same length), clip_b aligned by Eq.1.
+    int clip_a = 0, a_first = 0, a_last = 0;
+    int clip_b = -1, b_first = -1, b_last = -1;
+    int frames = 0;                // frames played along this edge
+    double duration = 0;           // seconds
+    // Root displacement over the edge on the ground plane, expressed in the heading frame of its
+    // first frame (x right, z forward of the character's heading), and the heading change.
+    double dx = 0, dz = 0, dyaw = 0;
+    double distance = 0;           // Eq.1 distance (transitions), 0 for original pieces
+};
+
+struct MotionGraph {
+    static constexpr int kFormatVersion = 1;
+    GraphParams params;
+    std::vector<Motion> clips;     // the source clips, resampled to params.fps
+    std::vector<GraphNode> nodes;
+    std::vector<GraphEdge> edges;
+    std::vector<std::vector<int>> out;  // out[node] = indices of edges leaving it
+
+    int node_count() const { return int(nodes.size()); }
+    int edge_count() const { return int(edges.size()); }
+    void rebuild_adjacency() {
+        out.assign(nodes.size(), {});
+        for (int e = 0; e < edge_count(); ++e) out[edges[e].from].push_back(e);
+    }
+};
+
+}  // namespace mograph

@@ -1,0 +1,223 @@
+#include "mograph/kinematics.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "mograph/detmath.hpp"
+#include "mograph/error.hpp"
+
+namespace mograph {
+
+Quat axis_rotation(int axis, double angle) {
+    double h = 0.5 * angle;
+    double s = det::sin(h), c = det::cos(h);
+    switch (axis) {
+        case 0: return Quat(c, s, 0, 0);
+        case 1: return Quat(c, 0, s, 0);
+        default: return Quat(c, 0, 0, s);
+    }
+}
+
+Quat euler_rotation(const int axes[3], const double angles[3]) {
+    return axis_rotation(axes[0], angles[0]) * axis_rotation(axes[1], angles[1]) *
+           axis_rotation(axes[2], angles[2]);
+}
+
+Quat yaw_rotation(double theta) { return axis_rotation(1, theta); }
+
+double yaw_of(const Quat& q) {
+    Vec3 f = q * Vec3(0, 0, 1);
+    return det::atan2(f.x(), f.z());
+}
+
+void forward_kinematics(const Motion& m, int f, std::vector<Vec3>& pos, std::vector<Quat>& rot) {
+    const int J = m.joints();
+    pos.resize(J);
+    rot.resize(J);
+    for (int j = 0; j < J; ++j) {
+        const Joint& jt = m.skeleton.joints[j];
+        const Quat& local = m.rot(f, j);
+        if (jt.parent < 0) {
+            pos[j] = m.root_position[f];
+            rot[j] = local;
+        } else {
+            pos[j] = pos[jt.parent] + rot[jt.parent] * jt.offset;
+            rot[j] = rot[jt.parent] * local;
+        }
+    }
+}
+
+std::vector<Vec3> forward_kinematics(const Motion& m, int f) {
+    std::vector<Vec3> pos;
+    std::vector<Quat> rot;
+    forward_kinematics(m, f, pos, rot);
+    return pos;
+}
+
+PointClouds world_points(const Motion& m) {
+    PointClouds pc;
+    pc.frames = m.frames();
+    pc.points = m.joints();
+    pc.xyz.resize(size_t(pc.frames) * pc.points * 3);
+    pc.weight.assign(pc.points, 1.0f);
+    std::vector<Vec3> pos;
+    std::vector<Quat> rot;
+    for (int f = 0; f < pc.frames; ++f) {
+        forward_kinematics(m, f, pos, rot);
+        float* out = pc.xyz.data() + size_t(f) * pc.points * 3;
+        for (int j = 0; j < pc.points; ++j)
+            for (int k = 0; k < 3; ++k) out[3 * j + k] = float(pos[j][k]);
+    }
+    return pc;
+}
+
+PointClouds marker_points(const MarkerMotion& m) {
+    PointClouds pc;
+    pc.frames = m.frames();
+    pc.points = m.markers();
+    pc.xyz.resize(size_t(pc.frames) * pc.points * 3);
+    pc.weight.assign(pc.points, 1.0f);
+    for (size_t i = 0; i < m.position.size(); ++i)
+        for (int k = 0; k < 3; ++k) pc.xyz[3 * i + k] = float(m.position[i][k]);
+    return pc;
+}
+
+Quat slerp(const Quat& a, const Quat& b0, double t) {
+    Quat b = b0;
+    double d = a.dot(b);
+    if (d < 0) { b.coeffs() = -b.coeffs(); d = -d; }
+    if (d > 0.9995) {  // nearly equal: normalized lerp avoids dividing by sin(~0)
+        Quat r;
+        r.coeffs() = a.coeffs() * (1 - t) + b.coeffs() * t;
+        return r.normalized();
+    }
+    double theta = det::acos(std::min(1.0, d));
+    double s = det::sin(theta);
+    double wa = det::sin((1 - t) * theta) / s, wb = det::sin(t * theta) / s;
+    Quat r;
+    r.coeffs() = a.coeffs() * wa + b.coeffs() * wb;
+    return r;
+}
+
+namespace {
+// Sample times for resampling: 0, 1/fps, ... up to the source duration.
+int resampled_count(int frames, double src_fps, double fps) {
+    if (!(fps > 0) || !std::isfinite(fps)) throw InputError("resample: target fps must be a positive number");
+    if (frames <= 0) throw InputError("resample: the motion has no frames");
+    double duration = (frames - 1) / src_fps;
+    return int(std::floor(duration * fps + 1e-9)) + 1;
+}
+}  // namespace
+
+Motion resample(const Motion& m, double fps) {
+    const int n = resampled_count(m.frames(), m.fps, fps);
+    Motion out = m;
+    out.fps = fps;
+    out.root_position.resize(n);
+    out.rotation.resize(size_t(n) * m.joints());
+    for (int i = 0; i < n; ++i) {
+        double src = i * m.fps / fps;
+        int f0 = std::min(int(std::floor(src)), m.frames() - 1);
+        int f1 = std::min(f0 + 1, m.frames() - 1);
+        double t = src - f0;
+        out.root_position[i] = m.root_position[f0] * (1 - t) + m.root_position[f1] * t;
+        for (int j = 0; j < m.joints(); ++j) out.rot(i, j) = slerp(m.rot(f0, j), m.rot(f1, j), t);
+    }
+    return out;
+}
+
+MarkerMotion resample(const MarkerMotion& m, double fps) {
+    const int n = resampled_count(m.frames(), m.fps, fps);
+    const int M = m.markers();
+    MarkerMotion out = m;
+    out.fps = fps;
+    out.position.resize(size_t(n) * M);
+    out.filled.assign(size_t(n) * M, 0);
+    out.gaps.clear();  // gap frame numbers refer to the source rate; the per-sample flags stay
+    for (int i = 0; i < n; ++i) {
+        double src = i * m.fps / fps;
+        int f0 = std::min(int(std::floor(src)), m.frames() - 1);
+        int f1 = std::min(f0 + 1, m.frames() - 1);
+        double t = src - f0;
+        for (int k = 0; k < M; ++k) {
+            out.at(i, k) = m.at(f0, k) * (1 - t) + m.at(f1, k) * t;
+            if (!m.filled.empty())
+                out.filled[size_t(i) * M + k] = m.filled[size_t(f0) * M + k] | m.filled[size_t(f1) * M + k];
+        }
+    }
+    return out;
+}
+
+std::vector<Vec3> root_trajectory(const Motion& m) {
+    std::vector<Vec3> out(m.frames());
+    for (int f = 0; f < m.frames(); ++f) out[f] = Vec3(m.root_position[f].x(), 0, m.root_position[f].z());
+    return out;
+}
+
+std::vector<double> root_heading(const Motion& m) {
+    std::vector<double> out(m.frames());
+    for (int f = 0; f < m.frames(); ++f) out[f] = yaw_of(m.rot(f, 0));
+    return out;
+}
+
+std::vector<double> bone_lengths(const Motion& m, int f) {
+    auto pos = forward_kinematics(m, f);
+    std::vector<double> out;
+    for (int j = 1; j < m.joints(); ++j) out.push_back((pos[j] - pos[m.skeleton.joints[j].parent]).norm());
+    return out;
+}
+
+namespace {
+double median(std::vector<double> v) {
+    if (v.empty()) return 0;
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+}
+}  // namespace
+
+double standing_height(const Motion& m) {
+    std::vector<double> h;
+    std::vector<Vec3> pos;
+    std::vector<Quat> rot;
+    for (int f = 0; f < m.frames(); ++f) {
+        forward_kinematics(m, f, pos, rot);
+        double lo = pos[0].y(), hi = lo;
+        for (auto& p : pos) { lo = std::min(lo, p.y()); hi = std::max(hi, p.y()); }
+        h.push_back(hi - lo);
+    }
+    return median(h);
+}
+
+double standing_height(const MarkerMotion& m) {
+    std::vector<double> h;
+    for (int f = 0; f < m.frames(); ++f) {
+        double lo = 1e300, hi = -1e300;
+        for (int k = 0; k < m.markers(); ++k) { lo = std::min(lo, m.at(f, k).y()); hi = std::max(hi, m.at(f, k).y()); }
+        if (m.markers()) h.push_back(hi - lo);
+    }
+    return median(h);
+}
+
+double distance_travelled(const Motion& m) {
+    double d = 0;
+    for (int f = 1; f < m.frames(); ++f) {
+        Vec3 s = m.root_position[f] - m.root_position[f - 1];
+        d += std::hypot(s.x(), s.z());
+    }
+    return d;
+}
+
+double distance_travelled(const MarkerMotion& m) {
+    double d = 0;
+    Vec3 prev = Vec3::Zero();
+    for (int f = 0; f < m.frames(); ++f) {
+        Vec3 c = Vec3::Zero();
+        for (int k = 0; k < m.markers(); ++k) c += m.at(f, k);
+        if (m.markers()) c /= m.markers();
+        if (f > 0) d += std::hypot(c.x() - prev.x(), c.z() - prev.z());
+        prev = c;
+    }
+    return d;
+}
+
+}  // namespace mograph
