@@ -41,7 +41,7 @@ void forward_kinematics(const Motion& m, int f, std::vector<Vec3>& pos, std::vec
             pos[j] = m.root_position[f];
             rot[j] = local;
         } else {
-            pos[j] = pos[jt.parent] + rot[jt.parent] * jt.offset;
+            pos[j] = pos[jt.parent] + rot[jt.parent] * m.local_offset(f, j);
             rot[j] = rot[jt.parent] * local;
         }
     }
@@ -122,6 +122,18 @@ Motion resample(const Motion& m, double fps) {
         double t = src - f0;
         out.root_position[i] = m.root_position[f0] * (1 - t) + m.root_position[f1] * t;
         for (int j = 0; j < m.joints(); ++j) out.rot(i, j) = slerp(m.rot(f0, j), m.rot(f1, j), t);
+    }
+    if (!m.translation.empty()) {
+        const size_t J = size_t(m.joints());
+        out.translation.resize(size_t(n) * J);
+        for (int i = 0; i < n; ++i) {
+            double src = i * m.fps / fps;
+            int f0 = std::min(int(std::floor(src)), m.frames() - 1);
+            int f1 = std::min(f0 + 1, m.frames() - 1);
+            double t = src - f0;
+            for (size_t j = 0; j < J; ++j)
+                out.translation[i * J + j] = m.translation[f0 * J + j] * (1 - t) + m.translation[f1 * J + j] * t;
+        }
     }
     return out;
 }

@@ -35,7 +35,7 @@ struct Skeleton {
 
 // A skeletal motion: per frame, the root's world position and every joint's local rotation.
 // World rotation of joint j = world(parent) * rotation(f, j); world position of j (j > 0) =
-// world position(parent) + world rotation(parent) * offset_j; root position = root_position[f].
+// world position(parent) + world rotation(parent) * local_offset(f, j); root = root_position[f].
 struct Motion {
     std::string name;                // file name or "walker"
     std::string format;              // "bvh", "asf/amc", "synthetic", ...
@@ -43,6 +43,9 @@ struct Motion {
     double fps = 30.0;
     std::vector<Vec3> root_position; // frames
     std::vector<Quat> rotation;      // frames × joints, row-major (frame f starts at f*joints())
+    // Optional per-frame local translation added to a non-root joint's offset (BVH position
+    // channels on a non-root joint; markers stored as joints). frames × joints, or empty = none.
+    std::vector<Vec3> translation;
     double unit_scale = 1.0;         // source units × unit_scale = metres (what the loader applied)
     std::string unit;                // the unit the loader detected or was told ("cm", "inch/0.45", ...)
 
@@ -51,6 +54,11 @@ struct Motion {
     double duration() const { return frames() > 1 ? (frames() - 1) / fps : 0.0; }
     Quat& rot(int f, int j) { return rotation[size_t(f) * size_t(joints()) + size_t(j)]; }
     const Quat& rot(int f, int j) const { return rotation[size_t(f) * size_t(joints()) + size_t(j)]; }
+    // Local offset of joint j in frame f (offset plus the optional translation).
+    Vec3 local_offset(int f, int j) const {
+        const Vec3& o = skeleton.joints[j].offset;
+        return translation.empty() ? o : Vec3(o + translation[size_t(f) * size_t(joints()) + size_t(j)]);
+    }
 };
 
 // A gap: marker m was missing in frames [first, last] (inclusive) and was filled.
