@@ -19,6 +19,13 @@ struct GraphParams {
     int min_clip_gap_frames = 0;   // same-clip pairs with |i - j| below this are trivial; 0 = window
 };
 
+// Frame conventions (shared endpoints): a node is one frame of one clip. An edge plays frames that
+// START at its from-node's pose and END at its to-node's pose, both included. When a path joins
+// edge e1 then e2, e2's first frame equals e1's last frame up to a planar rigid motion; synthesis
+// aligns e2 by Eq.1 between those two frames and plays the shared frame once.
+// Transition (Kovar): the grid entry D(a, i, b, j) compares clip a's frames [i, i+k-1] with clip
+// b's frames [j-k+1, j]; the edge goes from node (a, i) to node (b, j) and plays k frames blended
+// with alpha(p) (Eq.3): frame 0 is pure a[i], frame k-1 is pure (aligned) b[j].
 struct GraphNode {
     int clip = 0;                  // index into MotionGraph::clips
     int frame = 0;                 // frame of that clip where a choice can be made
