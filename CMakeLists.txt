@@ -47,6 +47,11 @@ if(EMSCRIPTEN)
   return()
 endif()
 
+if(MOGRAPH_FUZZ)  # fuzz builds: only the instrumented core and the fuzz targets
+  add_subdirectory(fuzz)
+  return()
+endif()
+
 find_package(Threads REQUIRED)
 find_package(CLI11 REQUIRED)
 
@@ -85,7 +90,3 @@ foreach(src ${MOGRAPH_BENCH_SOURCES})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE mograph_core Threads::Threads)
 endforeach()
-
-if(MOGRAPH_FUZZ AND EXISTS ${CMAKE_SOURCE_DIR}/fuzz/CMakeLists.txt)
-  add_subdirectory(fuzz)
-endif()
