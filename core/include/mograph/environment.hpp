@@ -1,0 +1,89 @@
+// The RL environment over a motion graph (seed §4.2): the character is a graph node plus a world
+// pose on the ground; stepping an edge plays that edge's clip aligned to where the character
+// stands; the reward is Eq.4.
+//
+// Headings are yaws about +Y as kinematics.hpp's yaw_of defines them (0 faces +z). An edge's
+// (dx, dz) is the root's ground displacement in the heading frame of its first frame, so playing
+// it from pose (x, z, yaw) moves the root by R_y(yaw) (dx, dz) and turns it by dyaw; this is what
+// synthesis gets by aligning each clip (Eq.1) onto the frame it shares with the previous one.
+//
+// Target directions are angles from +x toward +z (schedule.hpp). With the character's yaw psi,
+// the target seen in the character's heading frame has the angle rho = theta + psi (measured from
+// local +x toward local +z), and after an edge rho grows by the edge's dyaw. Relative mode bins rho.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "mograph/motion_graph.hpp"
+
+namespace mograph {
+
+enum class StateMode { Paper, Relative };
+const char* mode_name(StateMode m);
+StateMode parse_mode(const std::string& s);  // "paper" | "relative", else InputError
+
+struct Pose {
+    double x = 0, z = 0;   // root on the ground plane, metres
+    double yaw = 0;        // heading about +Y, radians (0 faces +z)
+};
+
+// Eq.4: r = (v_a . v_o) / (|v_a| |v_o|) on the ground plane. A zero vector gives 0, not NaN.
+double reward_eq4(double ax, double az, double ox, double oz);
+
+// Pose after playing an edge from `p`: translate by R_y(yaw) (dx, dz), turn by dyaw.
+Pose step_pose(const Pose& p, const GraphEdge& e);
+
+// Angle of a target direction (from +x toward +z) in the heading frame of a character with yaw
+// `yaw`, wrapped to [0, 2 pi).
+double relative_angle(double target_angle, double yaw);
+
+struct EnvOptions {
+    StateMode mode = StateMode::Paper;
+    int bins = 16;                // relative mode: bins of the target's angle in the heading frame
+    std::string reward_joint;     // "" = the root (the edge's dx, dz); else a joint of the clips
+};
+
+class Environment {
+public:
+    // Throws InputError: a graph without nodes or edges, a node with no out-edges (naming it),
+    // bins outside [2, 4096], or a reward joint the clips do not have.
+    explicit Environment(const MotionGraph& g, const EnvOptions& opt = {});
+
+    const MotionGraph& graph() const { return *g_; }
+    const EnvOptions& options() const { return opt_; }
+    int nodes() const { return g_->node_count(); }
+    int edges() const { return g_->edge_count(); }
+
+    // Where an episode or a rollout starting at `node` stands: the node's frame in its source
+    // clip (root on the ground, root heading), or the origin facing +z when the graph has no clips.
+    Pose start_pose(int node) const;
+
+    // Reward joint's ground displacement over the edge in the edge's first-frame heading frame.
+    double disp_x(int e) const { return ux_[e] * len_[e]; }
+    double disp_z(int e) const { return uz_[e] * len_[e]; }
+
+    // Eq.4 for playing edge e from a character with this yaw toward the world target angle.
+    double reward(int e, double yaw, double target_angle) const;
+    // Eq.4 with the target at angle rho in the character's heading frame.
+    double reward_local(int e, double rho) const;
+
+    Pose step(const Pose& p, int e) const { return step_pose(p, g_->edges[e]); }
+
+    // Relative mode: bin b covers rho in [(b - 1/2) w, (b + 1/2) w), w = 2 pi / bins.
+    int bins() const { return opt_.bins; }
+    int bin_of(double rho) const;
+    double bin_centre(int b) const;
+    int next_bin(int b, int e) const { return next_bin_[size_t(b) * edges() + e]; }
+    // Reward of edge e in bin b, computed at the bin's centre angle.
+    double bin_reward(int b, int e) const { return bin_reward_[size_t(b) * edges() + e]; }
+
+private:
+    const MotionGraph* g_;
+    EnvOptions opt_;
+    std::vector<double> ux_, uz_, len_;        // unit displacement of the reward joint, and its length
+    std::vector<Pose> start_;
+    std::vector<int> next_bin_;
+    std::vector<double> bin_reward_;
+};
+
+}  // namespace mograph

@@ -1,0 +1,150 @@
+#include "mograph/policy.hpp"
+
+#include <cmath>
+
+#include "mograph/error.hpp"
+#include "mograph/hash.hpp"
+
+namespace mograph {
+
+int Policy::greedy_edge(const MotionGraph& g, int node, int ctx) const {
+    const auto& out = g.out[node];
+    if (out.empty())
+        throw InputError("node " + std::to_string(node) + " is a dead end: no edge leaves it");
+    int best = out[0];
+    double bq = at(ctx, best);
+    for (int e : out) {
+        double v = at(ctx, e);
+        if (v > bq || (v == bq && e < best)) { bq = v; best = e; }
+    }
+    return best;
+}
+
+std::string q_table_hash(const Policy& p) {
+    Hasher h;
+    h.value(int32_t(p.nodes)).value(int32_t(p.edges)).value(int32_t(p.mode)).value(int32_t(p.contexts()));
+    h.bytes(p.q.data(), p.q.size() * sizeof(double));
+    return h.hex();
+}
+
+void check_policy_matches(const Policy& p, const MotionGraph& g) {
+    if (p.nodes != g.node_count() || p.edges != g.edge_count())
+        throw InputError("the policy was trained on a graph with " + std::to_string(p.nodes) + " nodes and " +
+                         std::to_string(p.edges) + " edges, but this graph has " + std::to_string(g.node_count()) +
+                         " nodes and " + std::to_string(g.edge_count()) + " edges");
+}
+
+nlohmann::json policy_to_json(const Policy& p) {
+    nlohmann::json j;
+    j["format"] = "mograph-policy";
+    j["version"] = 1;
+    j["mode"] = mode_name(p.mode);
+    j["bins"] = p.bins;
+    j["directions"] = p.directions;
+    j["nodes"] = p.nodes;
+    j["edges"] = p.edges;
+    j["schedule"] = p.schedule;
+    j["seed"] = p.seed;
+    j["mu"] = p.mu;
+    j["gamma"] = p.gamma;
+    j["epsilon"] = p.epsilon;
+    j["gamma_per_second"] = p.gamma_per_second;
+    j["episodes"] = p.episodes;
+    j["max_steps"] = p.max_steps;
+    j["q_hash"] = q_table_hash(p);
+    j["q"] = p.q;
+    return j;
+}
+
+namespace {
+[[noreturn]] void bad(const std::string& file, const std::string& field, const std::string& why) {
+    throw ParseError(file, 0, "field '" + field + "': " + why);
+}
+const nlohmann::json& need(const nlohmann::json& j, const std::string& file, const char* field) {
+    auto it = j.find(field);
+    if (it == j.end()) bad(file, field, "missing");
+    return *it;
+}
+long get_int(const nlohmann::json& j, const std::string& file, const char* field, long lo, long hi) {
+    const auto& v = need(j, file, field);
+    if (!v.is_number_integer()) bad(file, field, "expected an integer");
+    long x = v.get<long>();
+    if (x < lo || x > hi) bad(file, field, std::to_string(x) + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return x;
+}
+double get_num(const nlohmann::json& j, const std::string& file, const char* field) {
+    const auto& v = need(j, file, field);
+    if (!v.is_number()) bad(file, field, "expected a number");
+    double x = v.get<double>();
+    if (!std::isfinite(x)) bad(file, field, "not finite");
+    return x;
+}
+}  // namespace
+
+Policy policy_from_json(const nlohmann::json& j, const std::string& file) {
+    if (!j.is_object()) throw ParseError(file, 0, "expected a JSON object (a mograph policy)");
+    const auto& fmt = need(j, file, "format");
+    if (!fmt.is_string() || fmt.get<std::string>() != "mograph-policy") bad(file, "format", "expected \"mograph-policy\"");
+    if (get_int(j, file, "version", 0, 1 << 20) != 1) bad(file, "version", "only version 1 is understood");
+    Policy p;
+    const auto& m = need(j, file, "mode");
+    if (!m.is_string()) bad(file, "mode", "expected \"paper\" or \"relative\"");
+    try { p.mode = parse_mode(m.get<std::string>()); } catch (const InputError&) { bad(file, "mode", "expected \"paper\" or \"relative\""); }
+    p.bins = int(get_int(j, file, "bins", 2, 4096));
+    const auto& d = need(j, file, "directions");
+    if (!d.is_array() || d.size() > 4096) bad(file, "directions", "expected an array of at most 4096 angles");
+    for (const auto& a : d) {
+        if (!a.is_number() || !std::isfinite(a.get<double>())) bad(file, "directions", "expected numbers (radians)");
+        p.directions.push_back(a.get<double>());
+    }
+    if (p.mode == StateMode::Paper && p.directions.empty()) bad(file, "directions", "paper mode needs at least one direction");
+    p.nodes = int(get_int(j, file, "nodes", 1, 1L << 28));
+    p.edges = int(get_int(j, file, "edges", 1, 1L << 28));
+    if (auto it = j.find("schedule"); it != j.end()) {
+        if (!it->is_string()) bad(file, "schedule", "expected a string");
+        p.schedule = it->get<std::string>();
+    }
+    if (auto it = j.find("seed"); it != j.end()) {
+        if (!it->is_number_unsigned() && !it->is_number_integer()) bad(file, "seed", "expected an integer");
+        p.seed = it->get<uint64_t>();
+    }
+    if (j.contains("mu")) p.mu = get_num(j, file, "mu");
+    if (j.contains("gamma")) p.gamma = get_num(j, file, "gamma");
+    if (j.contains("epsilon")) p.epsilon = get_num(j, file, "epsilon");
+    if (auto it = j.find("gamma_per_second"); it != j.end()) {
+        if (!it->is_boolean()) bad(file, "gamma_per_second", "expected true or false");
+        p.gamma_per_second = it->get<bool>();
+    }
+    if (j.contains("episodes")) p.episodes = int(get_int(j, file, "episodes", 0, 2147483647L));
+    if (j.contains("max_steps")) p.max_steps = int(get_int(j, file, "max_steps", 0, 2147483647L));
+    const auto& q = need(j, file, "q");
+    size_t want = size_t(p.contexts()) * size_t(p.edges);
+    if (!q.is_array()) bad(file, "q", "expected an array of numbers");
+    if (q.size() != want)
+        bad(file, "q", "expected " + std::to_string(want) + " values (" + std::to_string(p.contexts()) + " contexts x " +
+                           std::to_string(p.edges) + " edges), got " + std::to_string(q.size()));
+    p.q.reserve(want);
+    for (size_t i = 0; i < q.size(); ++i) {
+        if (!q[i].is_number() || !std::isfinite(q[i].get<double>()))
+            bad(file, "q", "entry " + std::to_string(i) + " is not a finite number");
+        p.q.push_back(q[i].get<double>());
+    }
+    if (auto it = j.find("q_hash"); it != j.end()) {
+        if (!it->is_string()) bad(file, "q_hash", "expected a string");
+        if (it->get<std::string>() != q_table_hash(p))
+            bad(file, "q_hash", "does not match the table (the file was changed or damaged)");
+    }
+    return p;
+}
+
+Policy policy_from_text(std::string_view text, const std::string& file) {
+    nlohmann::json j;
+    try {
+        j = nlohmann::json::parse(text.begin(), text.end());
+    } catch (const nlohmann::json::parse_error& e) {
+        throw ParseError(file, 0, long(e.byte), std::string("not valid JSON: ") + e.what());
+    }
+    return policy_from_json(j, file);
+}
+
+}  // namespace mograph
