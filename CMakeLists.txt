@@ -27,7 +27,13 @@ if(EMSCRIPTEN)
   # emscripten searches only its sysroot for packages; Eigen and nlohmann-json are header-only,
   # so take the host's configs.
   find_package(Eigen3 3.3 REQUIRED NO_MODULE PATHS /usr/share/eigen3/cmake NO_DEFAULT_PATH NO_CMAKE_FIND_ROOT_PATH)
-  find_package(nlohmann_json 3 REQUIRED PATHS /usr/share/cmake/nlohmann_json /usr/lib/cmake/nlohmann_json NO_DEFAULT_PATH NO_CMAKE_FIND_ROOT_PATH)
+  # nlohmann's own config would add -isystem /usr/include, which shadows emscripten's libc headers
+  # ("bits/libc-header-start.h not found"): expose only the nlohmann/ folder, through a symlink.
+  find_path(MOGRAPH_JSON_INCLUDE nlohmann/json.hpp PATHS /usr/include NO_DEFAULT_PATH NO_CMAKE_FIND_ROOT_PATH REQUIRED)
+  file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/json-include)
+  file(CREATE_LINK ${MOGRAPH_JSON_INCLUDE}/nlohmann ${CMAKE_BINARY_DIR}/json-include/nlohmann SYMBOLIC)
+  add_library(nlohmann_json::nlohmann_json INTERFACE IMPORTED)
+  target_include_directories(nlohmann_json::nlohmann_json SYSTEM INTERFACE ${CMAKE_BINARY_DIR}/json-include)
 else()
   find_package(Eigen3 3.3 REQUIRED NO_MODULE)
   find_package(nlohmann_json 3 REQUIRED)

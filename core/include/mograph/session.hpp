@@ -1,0 +1,117 @@
+// Session: the one glue layer the browser (wasm/bindings.cpp) and the server share. It holds the
+// loaded motions, the motion graph, the learner and its policy, and speaks plain data and JSON,
+// so a front end never touches core types directly. Every method throws mograph::InputError /
+// ParseError on bad input and leaves the session as it was.
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "mograph/motion.hpp"
+#include "mograph/motion_io.hpp"
+#include "mograph/progress.hpp"
+
+namespace mograph {
+
+// World joint positions of a motion, ready to draw: what the 3D view plays.
+struct ViewerFrames {
+    int joints = 0;
+    int frames = 0;
+    double fps = 30.0;
+    std::vector<int> parents;        // joints; -1 for the root
+    std::vector<std::string> names;  // joints
+    std::vector<float> xyz;          // frames x joints x 3, metres, Y up
+};
+
+ViewerFrames viewer_frames(const Motion& m);
+
+// Binary layout of ViewerFrames (all little-endian, no padding), also the body of the server's
+// GET /api/graphs/{id}/motion:
+//   offset 0   char[4]  magic "MGVF"
+//   offset 4   uint32   version (1)
+//   offset 8   uint32   J, joints
+//   offset 12  uint32   F, frames
+//   offset 16  float32  fps
+//   offset 20  int32[J] parent of each joint (-1 = root)
+//   then       float32[F * J * 3] world positions, frame-major: frame f, joint j, x y z (metres, Y up)
+//   then       for each joint: uint8 name length n (names cut at 255 bytes), n bytes UTF-8
+std::string encode_viewer_frames(const Motion& m);
+std::string encode_viewer_frames(const ViewerFrames& v);
+ViewerFrames decode_viewer_frames(const std::string& bytes);  // throws ParseError on bad bytes
+
+class Session {
+public:
+    Session();
+    ~Session();
+    Session(const Session&) = delete;
+    Session& operator=(const Session&) = delete;
+
+    // ---- data ------------------------------------------------------------------------------
+    // Replace the motions with the built-in walker / with these files (BVH, C3D, ASF then AMCs).
+    // The graph and the learner are dropped. Returns motions_json().
+    nlohmann::json load_walker();
+    nlohmann::json load_files(const std::vector<NamedBytes>& files, const LoadOptions& options = {});
+    // [{name, format, frames, fps, joints, duration, unit}, ...]
+    nlohmann::json motions_json() const;
+    int motion_count() const;
+    const Motion& motion(int i) const;  // throws InputError for a bad index
+    ViewerFrames motion_frames(int i) const;
+
+    // ---- graph -----------------------------------------------------------------------------
+    // params: {fps, window, ratio, threshold, blend} (seconds; any may be missing = default).
+    // Returns graph_summary_json().
+    nlohmann::json build_graph(const nlohmann::json& params, const Progress& progress = {});
+    bool has_graph() const;
+    nlohmann::json graph_summary() const;
+    // Nodes and edges for a graph view: {nodes:[{id, clip, frame}], edges:[{id, from, to, kind,
+    // frames, distance}]} (every node and edge kept after the SCC prune).
+    nlohmann::json graph_view_json() const;
+    std::string graph_json() const;  // the full graph (graph_io's graph_to_json)
+
+    // The distance-grid image (Fig.1 colours) of the last build, at most max_size pixels a side.
+    // grid_info() says how pixels map to frame pairs: {width, height, frames, clips:[{name,
+    // first, frames}], cell (frames per pixel)}; grid_distance(row, col) gives the distance at a
+    // pixel (NaN outside).
+    std::string grid_png(int max_size);
+    nlohmann::json grid_info() const;
+    double grid_distance(int px, int py) const;
+
+    // ---- learning --------------------------------------------------------------------------
+    // spec: {schedule: "exp1" | "2500:+x,2500:+z" ..., mode: "paper" | "relative", seed,
+    // episodes (0 = from the schedule), max_steps, epsilon, learning_rate, gamma, bins}.
+    // Starts a fresh learner; train_chunk continues it. Returns {episodes: total}.
+    nlohmann::json start_training(const nlohmann::json& spec);
+    // Runs up to n more episodes. Returns {done, total, finished, returns: [...] per episode run
+    // in this chunk}.
+    nlohmann::json train_chunk(int n);
+    std::string q_hash() const;  // hex FNV-1a of the Q-table; "" when not trained
+    // Exact optimum for relative mode: {iterations, max_delta}; the policy switches to it.
+    nlohmann::json value_iteration();
+
+    // Rollout of the greedy policy under a replay schedule ("50:+x,50:+z"). The result is kept
+    // for export_bvh(). Returns frames to draw plus per-frame data.
+    struct RolloutResult {
+        ViewerFrames frames;
+        std::vector<float> trajectory;     // frames x 3: root on the ground (y = 0)
+        std::vector<int> edge;             // per frame: the graph edge being played
+        std::vector<float> target;         // per frame: target direction (x, z), unit
+        double mean_reward = 0;
+        int steps = 0;
+    };
+    RolloutResult rollout(const std::string& replay_schedule, uint64_t seed = 1);
+    std::string export_bvh() const;  // the last rollout's motion as BVH text
+
+    // Interactive steering (relative-mode policy): start somewhere, then one edge at a time
+    // toward a world direction (radians about +Y, 0 = +x, pi/2 = +z).
+    RolloutResult steer_step(double target_angle);
+    void steer_reset();
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace mograph

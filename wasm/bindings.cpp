@@ -1,0 +1,95 @@
+// embind bindings: a thin JavaScript face of mograph::Session (core/include/mograph/session.hpp).
+// Structured results are JSON strings; frames come back as typed arrays (copies, so they survive
+// memory growth). Every call catches core errors and returns {error: "..."} instead, so the page
+// can show the sentence and keep working.
+#include <emscripten/bind.h>
+#include <emscripten/val.h>
+
+#include <cmath>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "mograph/session.hpp"
+
+using emscripten::val;
+using nlohmann::json;
+
+namespace {
+
+template <class T> val typed_copy(const char* type, const std::vector<T>& v) {
+    return val::global(type).new_(emscripten::typed_memory_view(v.size(), v.data()));
+}
+
+val error_val(const std::string& message) {
+    val o = val::object();
+    o.set("error", message);
+    return o;
+}
+
+val frames_val(const mograph::ViewerFrames& f) {
+    val o = val::object();
+    o.set("joints", f.joints);
+    o.set("frames", f.frames);
+    o.set("fps", f.fps);
+    o.set("parents", typed_copy("Int32Array", f.parents));
+    o.set("xyz", typed_copy("Float32Array", f.xyz));
+    val names = val::array();
+    for (const auto& n : f.names) names.call<void>("push", n);
+    o.set("names", names);
+    return o;
+}
+
+// Runs f, turning any exception into {error}.
+template <class F> val guarded(F&& f) {
+    try {
+        return f();
+    } catch (const std::exception& e) {
+        return error_val(e.what());
+    } catch (...) {
+        return error_val("unknown error");
+    }
+}
+
+val json_val(const json& j) {  // parsed by JSON.parse on the JS side: cheap and exact
+    return val::global("JSON").call<val>("parse", j.dump());
+}
+
+class JsSession {
+public:
+    val loadWalker() { return guarded([&] { return json_val({{"motions", s_.load_walker()}}); }); }
+
+    // addFile(name, Uint8Array) stages a file; loadStaged() loads all staged files at once (an
+    // ASF must come before its AMCs) and clears the stage, also on error.
+    void addFile(const std::string& name, const std::string& bytes) { staged_.push_back({name, bytes}); }
+    val loadStaged(const std::string& options_json) {
+        std::vector<mograph::NamedBytes> files;
+        files.swap(staged_);
+        return guarded([&] {
+            mograph::LoadOptions o;
+            json opt = options_json.empty() ? json::object() : json::parse(options_json);
+            o.bvh_unit_scale = opt.value("bvh_unit_scale", 0.0);
+            o.drop_tpose = opt.value("drop_tpose", false);
+            o.amc_fps = opt.value("amc_fps", 120.0);
+            return json_val({{"motions", s_.load_files(files, o)}});
+        });
+    }
+    val motions() { return guarded([&] { return json_val(s_.motions_json()); }); }
+    val motionFrames(int i) { return guarded([&] { return frames_val(s_.motion_frames(i)); }); }
+
+private:
+    mograph::Session s_;
+    std::vector<mograph::NamedBytes> staged_;
+};
+
+}  // namespace
+
+EMSCRIPTEN_BINDINGS(mograph) {
+    emscripten::class_<JsSession>("Session")
+        .constructor<>()
+        .function("loadWalker", &JsSession::loadWalker)
+        .function("addFile", &JsSession::addFile)
+        .function("loadStaged", &JsSession::loadStaged)
+        .function("motions", &JsSession::motions)
+        .function("motionFrames", &JsSession::motionFrames);
+}

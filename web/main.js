@@ -1,0 +1,269 @@
+// mograph in the browser: wires the panels to the WASM session that lives in a Web Worker.
+// window.appStatus tells tests (and the curious) what the page is doing.
+import { WorkerClient } from './client.js';
+import { View3D } from './panels/view3d.js';
+import { Playback } from './panels/playback.js';
+import { Curve } from './panels/curve.js';
+import { GraphView } from './panels/graph-view.js';
+import { GridView } from './panels/grid-view.js';
+import { RowsEditor, Compass, PRESETS } from './panels/schedule.js';
+import { DataPanel, readParams, sortForLoading } from './panels/data.js';
+import { Messages } from './panels/messages.js';
+
+const $ = (id) => document.getElementById(id);
+const status = (window.appStatus = {
+  ready: false, error: null, webgl: 0, framesDrawn: 0, rafCount: 0, busy: null,
+  motions: [], graph: null, clip: null, training: null, curvePoints: 0, hash: null,
+  replay: null, errors: 0, lastError: null, steering: false,
+});
+const messages = new Messages($('messages'));
+const setStatus = (text) => { $('status').textContent = text; };
+function reportError(e) {
+  messages.error(e);
+  status.errors++;
+  status.lastError = String(e?.message ?? e);
+}
+
+// ---- panels -----------------------------------------------------------------------------------
+let view;
+try {
+  view = new View3D($('view3d'));
+  status.webgl = view.webglVersion;
+} catch (e) {
+  status.error = `WebGL is not available: ${e.message}`;
+  reportError(status.error);
+}
+const playback = new Playback({ button: $('play-button'), scrub: $('scrub'), speed: $('speed'), counter: $('frame-counter') });
+const curve = new Curve($('curve'));
+const graphView = new GraphView($('graph-canvas'), $('graph-note'));
+const gridView = new GridView($('grid-canvas'), $('grid-note'));
+const trainRows = new RowsEditor($('train-rows'), $('train-add'), { amountLabel: 'episodes', defaultAmount: 1000 });
+const replayRows = new RowsEditor($('replay-rows'), $('replay-add'), { amountLabel: 'steps', defaultAmount: 20 });
+trainRows.setRows(PRESETS['exp1']);
+replayRows.setRows([[40, '+x']]);
+
+const worker = new WorkerClient(new URL('./worker.js', import.meta.url));
+worker.onFatal = (e) => { status.error = e.message; reportError(e); setStatus('the WASM module failed'); };
+
+// One long job at a time from the buttons (the worker queues anyway); this keeps buttons honest.
+async function job(name, fn) {
+  if (status.busy) { messages.info(`busy: ${status.busy} is running`); return; }
+  status.busy = name;
+  document.body.classList.add('busy');
+  try {
+    return await fn();
+  } catch (e) {
+    reportError(e);
+  } finally {
+    status.busy = null;
+    document.body.classList.remove('busy');
+  }
+}
+
+// ---- what the 3D view plays -------------------------------------------------------------------
+let clip = null;
+function play(c, label, options = {}) {
+  clip = c;
+  status.clip = { label, frames: c.frames, joints: c.joints, fps: c.fps };
+  view?.setClip(c);
+  playback.setClip(c.frames, c.fps, options);
+  $('view-label').textContent = label;
+}
+
+async function showMotion(i) {
+  const f = await worker.call('motionFrames', { index: i });
+  play(f, `${status.motions[i]?.name ?? 'motion'} (source clip)`);
+}
+
+// ---- data and graph ---------------------------------------------------------------------------
+function resetLearning() {
+  curve.reset();
+  status.training = null;
+  status.curvePoints = 0;
+  status.hash = null;
+  $('train-progress').style.width = '0';
+  $('train-note').textContent = '';
+}
+
+async function afterLoad(r) {
+  status.motions = r.motions;
+  status.graph = null;
+  data.showMotions(r.motions);
+  resetLearning();
+  await showMotion(0);
+  await buildGraph();
+}
+
+async function buildGraph() {
+  $('build-progress').style.width = '0';
+  $('graph-summary').textContent = 'building…';
+  setStatus('building the motion graph…');
+  try {
+    const r = await worker.call('buildGraph', { params: readParams(), gridSize: 400 },
+      (p) => { $('build-progress').style.width = `${Math.round(p.fraction * 100)}%`; setStatus(`${p.stage} ${Math.round(p.fraction * 100)}%`); });
+    status.graph = { ...r.summary, seconds: r.seconds };
+    $('build-progress').style.width = '100%';
+    const s = r.summary;
+    $('graph-summary').textContent = `${s.nodes} nodes, ${s.edges} edges (${s.transitions ?? '?'} transitions) in ${r.seconds.toFixed(2)} s`;
+    graphView.setGraph(r.view);
+    $('graph-note').textContent = r.view.note ?? `${s.nodes} nodes and ${s.edges} edges in the largest strongly connected component`;
+    await gridView.setGrid(r.grid);
+    resetLearning();
+    setStatus('graph ready');
+  } catch (e) {
+    status.graph = null;
+    $('graph-summary').textContent = 'no graph';
+    setStatus('no graph');
+    throw e;
+  }
+}
+
+const data = new DataPanel({
+  dropZone: $('drop-zone'), input: $('file-input'), walkerButton: $('walker-button'), list: $('motion-list'),
+  onWalker: () => job('loading', async () => afterLoad(await worker.call('loadWalker'))),
+  onFiles: (files) => job('loading', async () => {
+    setStatus(`reading ${files.length} file(s)…`);
+    const sorted = sortForLoading(files);
+    const payload = await Promise.all(sorted.map(async (f) => ({ name: f.name, bytes: await f.arrayBuffer() })));
+    let r;
+    try {
+      r = await worker.call('loadFiles', { files: payload }, null, payload.map((p) => p.bytes));
+    } catch (e) {
+      setStatus('ready');
+      throw e;  // the old motions and graph stay as they were
+    }
+    messages.info(`loaded ${r.motions.map((m) => m.name).join(', ')}`);
+    await afterLoad(r);
+  }),
+  onSelect: (i) => job('loading', () => showMotion(i)),
+});
+$('build-button').onclick = () => job('building', buildGraph);
+
+// ---- training ---------------------------------------------------------------------------------
+for (const b of document.querySelectorAll('[data-preset]')) b.onclick = () => trainRows.setRows(PRESETS[b.dataset.preset]);
+
+async function train() {
+  if (!status.graph) throw new Error('build a motion graph first (Data → Build graph)');
+  const spec = { schedule: trainRows.text(), mode: $('t-mode').value, seed: Number($('t-seed').value), max_steps: Number($('t-steps').value) };
+  resetLearning();
+  $('cancel-button').disabled = false;
+  status.training = { done: 0, total: trainRows.total(), running: true, episodesPerSecond: 0 };
+  setStatus('training…');
+  try {
+    const r = await worker.call('train', { spec, chunk: 250 }, (p) => {
+      curve.add(p.returns);
+      status.curvePoints = curve.points;
+      Object.assign(status.training, { done: p.done, total: p.total, episodesPerSecond: p.episodesPerSecond });
+      $('train-progress').style.width = `${(100 * p.done) / p.total}%`;
+      $('train-note').textContent = `${p.done} / ${p.total} episodes · ${Math.round(p.episodesPerSecond)} episodes/s`;
+    });
+    status.hash = r.hash;
+    Object.assign(status.training, { running: false, seconds: r.seconds, cancelled: r.cancelled });
+    $('train-note').textContent = `${r.done} episodes in ${r.seconds.toFixed(2)} s (${Math.round(r.done / r.seconds)}/s) · Q-table ${r.hash}${r.cancelled ? ' · stopped' : ''}`;
+    setStatus('trained');
+  } finally {
+    $('cancel-button').disabled = true;
+    if (status.training) status.training.running = false;
+  }
+  await replay();
+}
+$('train-button').onclick = () => job('training', train);
+$('cancel-button').onclick = () => worker.call('cancel');
+
+// ---- replay and export ------------------------------------------------------------------------
+async function replay() {
+  const r = await worker.call('rollout', { schedule: replayRows.text(), seed: Number($('t-seed').value) });
+  const c = { ...r.frames, trajectory: r.trajectory, target: r.target, edge: r.edge };
+  const J = c.joints, last = (c.frames - 1) * J * 3;
+  status.replay = { frames: c.frames, steps: r.steps, meanReward: r.meanReward,
+    startX: c.xyz[0], startZ: c.xyz[2], endX: c.xyz[last], endZ: c.xyz[last + 2] };
+  play(c, `replay ${replayRows.text()} · mean reward ${r.meanReward.toFixed(3)}`);
+}
+$('replay-button').onclick = () => job('replay', replay);
+$('export-button').onclick = () => job('export', async () => {
+  const text = await worker.call('exportBvh');
+  const a = document.createElement('a');
+  a.href = URL.createObjectURL(new Blob([text], { type: 'text/plain' }));
+  a.download = 'mograph-rollout.bvh';
+  a.click();
+  setTimeout(() => URL.revokeObjectURL(a.href), 1000);
+  messages.info(`exported ${text.split('\n').length} lines of BVH`);
+});
+
+// ---- interactive steering (relative-mode policy, one edge at a time) -------------------------
+const compass = new Compass($('compass'), (a) => { steerAngle = a; });
+let steerAngle = 0, steerNext = null, steerTrail = [];
+async function steerStep() {
+  return worker.call('steer', { angle: steerAngle });
+}
+function playSteer(seg) {
+  for (let f = 0; f < seg.frames.frames; f++) steerTrail.push(seg.trajectory[f * 3], 0, seg.trajectory[f * 3 + 2]);
+  if (steerTrail.length > 3 * 3000) steerTrail = steerTrail.slice(-3 * 3000);
+  const c = { ...seg.frames, trajectory: new Float32Array(steerTrail), target: seg.target, edge: seg.edge };
+  play(c, `steering toward ${Math.round((steerAngle * 180) / Math.PI)}°`, { loop: false });
+  steerNext = steerStep();  // fetch the next edge while this one plays
+}
+playback.onEnd = async () => {
+  if (!status.steering || !steerNext) return;
+  const next = steerNext;
+  steerNext = null;
+  try { playSteer(await next); } catch (e) { reportError(e); stopSteering(); }
+};
+function stopSteering() { status.steering = false; $('steer-toggle').checked = false; steerNext = null; }
+$('steer-toggle').onchange = () => job('steering', async () => {
+  if (!$('steer-toggle').checked) return stopSteering();
+  if (!status.graph) { stopSteering(); throw new Error('build a motion graph first'); }
+  setStatus('steering: computing the relative-mode policy…');
+  await worker.call('steerReset');
+  status.steering = true;
+  steerTrail = [];
+  playSteer(await steerStep());
+  setStatus('steering');
+});
+window.addEventListener('keydown', (e) => {
+  if (e.target instanceof HTMLInputElement || e.target instanceof HTMLSelectElement) return;
+  if (e.key === ' ') { playback.toggle(); e.preventDefault(); return; }
+  const keys = { ArrowUp: 0, w: 0, W: 0, ArrowLeft: 1, a: 1, A: 1, ArrowDown: 2, s: 2, S: 2, ArrowRight: 3, d: 3, D: 3 };
+  if (!(e.key in keys) || !view) return;
+  // Directions relative to the camera: up = away from the camera on the ground.
+  const dir = view.camera.getWorldDirection(new (view.camera.position.constructor)());
+  const forward = Math.atan2(dir.z, dir.x);
+  compass.set(forward - (keys[e.key] * Math.PI) / 2);
+  e.preventDefault();
+});
+
+// ---- view options and the animation loop ------------------------------------------------------
+$('follow-toggle').onchange = () => view?.setFollow($('follow-toggle').checked);
+$('trail-toggle').onchange = () => view?.setTrail($('trail-toggle').checked);
+
+let lastT = performance.now();
+function frame(t) {
+  status.rafCount++;
+  const dt = Math.min(0.1, (t - lastT) / 1000);
+  lastT = t;
+  const f = playback.tick(dt);
+  if (view) {
+    if (clip) view.showFrame(f);
+    if (status.steering) view.arrow.visible = true, view.arrow.setDirection(new (view.arrow.position.constructor)(Math.cos(steerAngle), 0, Math.sin(steerAngle)));
+    view.render();
+    status.framesDrawn = view.framesDrawn;
+  }
+  if (clip?.edge) graphView.setCurrentEdge(clip.edge[f]);
+  graphView.draw();
+  curve.draw();
+  requestAnimationFrame(frame);
+}
+requestAnimationFrame(frame);
+
+// ---- start: the built-in walker ---------------------------------------------------------------
+setStatus('loading the WASM core…');
+try {
+  await worker.call('init');
+  await job('loading', async () => afterLoad(await worker.call('loadWalker')));
+  status.ready = status.webgl > 0;
+  setStatus('ready');
+} catch (e) {
+  status.error = String(e?.message ?? e);
+  reportError(e);
+}
+window.app = { worker, view, playback, curve, graphView, gridView, trainRows, replayRows, messages };

@@ -1,0 +1,48 @@
+// Learning curve (uPlot): the return of every episode and its running mean, live while training.
+import uPlot from 'uplot';
+
+export class Curve {
+  constructor(el) {
+    this.el = el;
+    this.reset();
+  }
+
+  reset() {
+    this.x = []; this.y = []; this.mean = [];
+    this.window = [];
+    this.sum = 0;
+    this.plot?.destroy();
+    const width = this.el.clientWidth || 350;
+    this.plot = new uPlot({
+      width, height: 200,
+      scales: { x: { time: false } },
+      axes: [{ label: 'episode', size: 36 }, { label: 'return', size: 46 }],
+      legend: { show: false },
+      cursor: { drag: { x: false, y: false } },
+      series: [{}, { stroke: 'rgba(37,99,235,0.35)', width: 1, points: { show: false } },
+               { stroke: '#e8590c', width: 2, points: { show: false } }],
+    }, [this.x, this.y, this.mean], this.el);
+    this.dirty = false;
+  }
+
+  get points() { return this.x.length; }
+
+  add(returns) {
+    for (const r of returns) {
+      this.window.push(r);
+      this.sum += r;
+      if (this.window.length > 100) this.sum -= this.window.shift();
+      this.x.push(this.x.length + 1);
+      this.y.push(r);
+      this.mean.push(this.sum / this.window.length);
+    }
+    this.dirty = true;
+  }
+
+  // Called once per animation frame: redraws at most then.
+  draw() {
+    if (!this.dirty) return;
+    this.dirty = false;
+    this.plot.setData([this.x, this.y, this.mean]);
+  }
+}

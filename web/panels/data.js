@@ -1,0 +1,43 @@
+// Data panel: the built-in walker, uploads (file picker and drag and drop) of BVH, ASF + AMC or
+// C3D, and the graph parameters.
+const ORDER = { asf: 0, amc: 1 };  // an ASF must come before the AMC files it applies to
+
+export function sortForLoading(files) {
+  const ext = (f) => f.name.toLowerCase().split('.').pop();
+  return [...files].sort((a, b) => (ORDER[ext(a)] ?? 2) - (ORDER[ext(b)] ?? 2) || a.name.localeCompare(b.name));
+}
+
+export class DataPanel {
+  constructor({ dropZone, input, walkerButton, list, onFiles, onWalker, onSelect }) {
+    this.list = list;
+    walkerButton.onclick = () => onWalker();
+    input.onchange = () => { if (input.files.length) onFiles([...input.files]); input.value = ''; };
+    const stop = (e) => { e.preventDefault(); e.stopPropagation(); };
+    for (const t of [dropZone, document.body]) {
+      t.addEventListener('dragover', (e) => { stop(e); dropZone.classList.add('over'); });
+      t.addEventListener('dragleave', (e) => { stop(e); dropZone.classList.remove('over'); });
+      t.addEventListener('drop', (e) => {
+        stop(e);
+        dropZone.classList.remove('over');
+        if (e.dataTransfer?.files?.length) onFiles([...e.dataTransfer.files]);
+      });
+    }
+    this.onSelect = onSelect;
+  }
+
+  showMotions(motions) {
+    this.list.replaceChildren();
+    motions.forEach((m, i) => {
+      const li = document.createElement('li');
+      li.textContent = `${m.name} · ${m.format} · ${m.frames} frames @ ${Number(m.fps).toFixed(0)} fps · ${m.joints} joints`;
+      li.title = 'click to view this clip';
+      li.onclick = () => this.onSelect?.(i);
+      this.list.append(li);
+    });
+  }
+}
+
+export function readParams() {
+  const num = (id) => Number(document.getElementById(id).value);
+  return { window: num('p-window'), ratio: num('p-ratio'), threshold: num('p-threshold'), blend: num('p-blend'), fps: num('p-fps') };
+}

@@ -1,0 +1,51 @@
+// Playback bar: play/pause, scrub, speed 0.25x-4x, frame counter. It owns the clock; the app
+// asks it each animation frame which frame to show.
+export class Playback {
+  constructor({ button, scrub, speed, counter }) {
+    Object.assign(this, { button, scrub, speedSel: speed, counter });
+    this.frames = 0;
+    this.fps = 30;
+    this.time = 0;       // seconds into the clip
+    this.playing = false;
+    this.loop = true;
+    this.onEnd = null;   // called when a non-looping clip runs out (steering asks for more)
+    button.onclick = () => this.toggle();
+    scrub.oninput = () => { this.time = Number(scrub.value) / this.fps; this.#label(); };
+  }
+
+  get speed() { return Number(this.speedSel.value); }
+  get frame() { return Math.min(this.frames - 1, Math.max(0, Math.floor(this.time * this.fps + 1e-6))); }
+
+  setClip(frames, fps, { keepTime = false, play = true, loop = true } = {}) {
+    this.frames = frames;
+    this.fps = fps;
+    this.loop = loop;
+    if (!keepTime) this.time = 0;
+    this.scrub.max = String(Math.max(0, frames - 1));
+    if (play) this.play();
+    this.#label();
+  }
+
+  play() { this.playing = true; this.button.textContent = 'Pause'; }
+  pause() { this.playing = false; this.button.textContent = 'Play'; }
+  toggle() { this.playing ? this.pause() : this.play(); }
+
+  // Advance by dt seconds of wall time; returns the frame to show.
+  tick(dt) {
+    if (this.playing && this.frames > 1) {
+      this.time += dt * this.speed;
+      const end = (this.frames - 1) / this.fps;
+      if (this.time > end) {
+        if (this.loop) this.time %= end;
+        else { this.time = end; this.onEnd?.(); }
+      }
+    }
+    this.scrub.value = String(this.frame);
+    this.#label();
+    return this.frame;
+  }
+
+  #label() {
+    this.counter.textContent = `${this.frames ? this.frame + 1 : 0} / ${this.frames}  ·  ${(this.time).toFixed(2)} s`;
+  }
+}

@@ -1,0 +1,123 @@
+// The Web Worker that owns the WASM session: every core call runs here, so the page never blocks.
+// Protocol: the page posts {id, cmd, args}; the worker answers {id, ok: result} or {id, error}.
+// Long commands also post {id, progress: {...}} on the way. Commands run one at a time in order;
+// 'cancel' is handled at once and stops a training run between chunks.
+import createMograph from './wasm/mograph.mjs';
+
+let session = null;
+let cancelRequested = false;
+let queue = Promise.resolve();
+
+// A module worker has no importScripts, so emscripten cannot tell it is in a worker: hand it the
+// binary ourselves instead of letting it guess how to fetch.
+const ready = fetch(new URL('./wasm/mograph.wasm', import.meta.url))
+  .then((r) => {
+    if (!r.ok) throw new Error(`wasm/mograph.wasm: HTTP ${r.status} (was the WASM module built?)`);
+    return r.arrayBuffer();
+  })
+  .then((wasmBinary) => createMograph({ wasmBinary }))
+  .then((Module) => {
+  self.Module = Module;
+  session = new Module.Session();
+});
+
+// Core results come back either as values or as {error}; turn the latter into a throw.
+function check(r) {
+  if (r && typeof r === 'object' && typeof r.error === 'string') throw new Error(r.error);
+  return r;
+}
+
+// Transferables: typed arrays inside a result are moved, not copied.
+function transferables(value, out = []) {
+  if (ArrayBuffer.isView(value)) out.push(value.buffer);
+  else if (value && typeof value === 'object') for (const v of Object.values(value)) transferables(v, out);
+  return out;
+}
+
+const yieldToEvents = () => new Promise((r) => setTimeout(r, 0));
+const now = () => performance.now();
+
+const commands = {
+  async init() {
+    return { motions: check(session.motions()) };
+  },
+  async loadWalker() {
+    return check(session.loadWalker());
+  },
+  async loadFiles({ files, options }) {
+    for (const f of files) session.addFile(f.name, new Uint8Array(f.bytes));
+    return check(session.loadStaged(JSON.stringify(options ?? {})));
+  },
+  async motionFrames({ index }) {
+    return check(session.motionFrames(index));
+  },
+  async buildGraph({ params, gridSize }, progress) {
+    const t0 = now();
+    const summary = check(session.buildGraph(JSON.stringify(params ?? {}), (stage, fraction) => progress({ stage, fraction })));
+    const seconds = (now() - t0) / 1000;
+    const view = check(session.graphView());
+    const grid = check(session.gridImage(gridSize ?? 512));
+    return { summary, view, grid, seconds };
+  },
+  // Trains in chunks, posting the learning curve as it grows.
+  async train({ spec, chunk }, progress) {
+    cancelRequested = false;
+    const t0 = now();
+    const start = check(session.startTraining(JSON.stringify(spec)));
+    const total = start.episodes;
+    let done = 0;
+    const size = Math.max(1, chunk ?? 200);
+    while (done < total) {
+      const r = check(session.trainChunk(size));
+      done = r.done;
+      const seconds = (now() - t0) / 1000;
+      progress({ done, total, seconds, episodesPerSecond: done / Math.max(seconds, 1e-9), returns: r.returns });
+      if (cancelRequested) break;
+      await yieldToEvents();
+    }
+    return { done, total, seconds: (now() - t0) / 1000, hash: session.qHash(), cancelled: done < total };
+  },
+  async valueIteration() {
+    return check(session.valueIteration());
+  },
+  async rollout({ schedule, seed }) {
+    return check(session.rollout(schedule, seed ?? 1));
+  },
+  async steerReset() {
+    return check(session.steerReset());
+  },
+  async steer({ angle }) {
+    return check(session.steerStep(angle));
+  },
+  async exportBvh() {
+    return check(session.exportBvh());
+  },
+  async graphJson() {
+    return check(session.graphJson());
+  },
+  async qHash() {
+    return session.qHash();
+  },
+};
+
+self.onmessage = (event) => {
+  const { id, cmd, args } = event.data;
+  if (cmd === 'cancel') {
+    cancelRequested = true;
+    self.postMessage({ id, ok: true });
+    return;
+  }
+  queue = queue.then(async () => {
+    try {
+      await ready;
+      const fn = commands[cmd];
+      if (!fn) throw new Error(`unknown command ${cmd}`);
+      const result = await fn(args ?? {}, (p) => self.postMessage({ id, progress: p }));
+      self.postMessage({ id, ok: result }, transferables(result));
+    } catch (e) {
+      self.postMessage({ id, error: String(e?.message ?? e) });
+    }
+  });
+};
+
+ready.catch((e) => self.postMessage({ id: 0, error: `the WASM module failed to load: ${e?.message ?? e}` }));
