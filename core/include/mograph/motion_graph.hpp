@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "mograph/alignment.hpp"
 #include "mograph/motion.hpp"
 
 namespace mograph {
@@ -43,9 +44,15 @@ struct GraphEdge {
     int frames = 0;                // frames played along this edge
     double duration = 0;           // seconds
     // Root displacement over the edge on the ground plane, expressed in the heading frame of its
-    // first frame (x right, z forward of the character's heading), and the heading change.
+    // first frame: world displacement = yaw_rotation(h0) * (dx, 0, dz), h0 = yaw_of(first root
+    // rotation). So dz is along the heading (forward) and dx along the heading frame's +x axis,
+    // which in our Y-up right-handed frame is the character's LEFT. dyaw = heading change over
+    // the edge, wrapped to (-pi, pi].
     double dx = 0, dz = 0, dyaw = 0;
     double distance = 0;           // Eq.1 distance (transitions), 0 for original pieces
+    // Transitions: Eq.1's transform mapping clip_b's window onto clip_a's (what blending applies
+    // to clip_b's frames). Identity for original pieces.
+    PlanarTransform align;
 };
 
 struct MotionGraph {
@@ -55,6 +62,11 @@ struct MotionGraph {
     std::vector<GraphNode> nodes;
     std::vector<GraphEdge> edges;
     std::vector<std::vector<int>> out;  // out[node] = indices of edges leaving it
+
+    // Transition length in frames (Eq.3's k) and the Kovar window in frames at params.fps.
+    int window_frames() const { return frames_of(params.window_seconds); }
+    int blend_frames() const { return params.blend_seconds > 0 ? frames_of(params.blend_seconds) : window_frames(); }
+    int frames_of(double seconds) const { return seconds > 0 ? int(seconds * params.fps + 0.5) : 0; }
 
     int node_count() const { return int(nodes.size()); }
     int edge_count() const { return int(edges.size()); }
