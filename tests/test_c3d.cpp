@@ -505,6 +505,27 @@ TEST(C3dReal, MarkersToMotionFk) {
         std::vector<double> y;
         for (auto& p : mo.root_position) y.push_back(p.y());
         if (std::string(r.file) != "85_12.c3d") EXPECT_NEAR(median(y), 0.95, 0.2);
+        // Facing from the pelvis agrees with the anatomy: in the root frame (+Z forward) the
+        // front head marker is ahead of the back one (measured 95-100 % of frames).
+        const int J = mo.joints();
+        const int lf = find_marker(m, "LFHD") + 1, lb = find_marker(m, "LBHD") + 1;
+        int ahead = 0;
+        for (int f = 0; f < mo.frames(); ++f) ahead += mo.translation[size_t(f) * J + lf].z() > mo.translation[size_t(f) * J + lb].z();
+        EXPECT_GT(ahead, 0.9 * mo.frames());
+        // 01_01 is "forward jumps": whenever the root moves (> 0.3 m over half a second) it moves
+        // the way it faces (measured: all 920 such frames).
+        if (std::string(r.file) == "01_01.c3d") {
+            int moving = 0, forward = 0;
+            for (int f = 30; f + 30 < mo.frames(); ++f) {
+                Vec3 v = mo.root_position[f + 30] - mo.root_position[f - 30];
+                v.y() = 0;
+                if (v.norm() < 0.3) continue;
+                ++moving;
+                forward += (mo.rot(f, 0) * Vec3::UnitZ()).dot(v) > 0;
+            }
+            EXPECT_GT(moving, 300);
+            EXPECT_GT(forward, 0.95 * moving);
+        }
     }
 }
 
@@ -543,29 +564,34 @@ TEST(C3dMalformed, EveryTruncationOfASyntheticFile) {
 
 TEST(C3dMalformed, RandomCorruptionNeverCrashes) {
     // Overwrite a few random bytes of a good file: either it still parses or it is a ParseError.
-    Synth s = small(84, true);
-    const std::string good = write_c3d(s);
-    Rng rng(7);
-    int errors = 0;
-    for (int trial = 0; trial < 3000; ++trial) {
-        std::string b = good;
-        const int edits = 1 + int(rng.below(4));
-        for (int k = 0; k < edits; ++k) {
-            // Mostly the header and parameter blocks, where the structure lives.
-            size_t at = rng.below(4) ? rng.below(1024 + 64) : rng.below(b.size());
-            b[at] = char(rng.below(256));
+    for (auto [proc, fl] : {std::pair{84, true}, std::pair{86, false}, std::pair{85, true}}) {
+        SCOPED_TRACE(proc);
+        Synth s = small(proc, fl);
+        s.analog_channels = 2;
+        s.analog_per_frame = 1;
+        const std::string good = write_c3d(s);
+        Rng rng(7);
+        int errors = 0;
+        for (int trial = 0; trial < 2000; ++trial) {
+            std::string b = good;
+            const int edits = 1 + int(rng.below(4));
+            for (int k = 0; k < edits; ++k) {
+                // Mostly the header and parameter blocks, where the structure lives.
+                size_t at = rng.below(4) ? rng.below(1024 + 64) : rng.below(b.size());
+                b[at] = char(rng.below(256));
+            }
+            try {
+                MarkerMotion m = parse_c3d(b, "fuzz.c3d");
+                EXPECT_EQ(m.position.size(), size_t(m.frames()) * size_t(m.markers()));
+            } catch (const ParseError& e) {
+                ++errors;
+                EXPECT_NE(std::string(e.what()).find("byte"), std::string::npos);
+            } catch (const std::exception& e) {
+                ADD_FAILURE() << "not a ParseError: " << e.what();
+            }
         }
-        try {
-            MarkerMotion m = parse_c3d(b, "fuzz.c3d");
-            EXPECT_EQ(m.position.size(), size_t(m.frames()) * size_t(m.markers()));
-        } catch (const ParseError& e) {
-            ++errors;
-            EXPECT_NE(std::string(e.what()).find("byte"), std::string::npos);
-        } catch (const std::exception& e) {
-            ADD_FAILURE() << "not a ParseError: " << e.what();
-        }
+        EXPECT_GT(errors, 100);  // the corruption does reach the structure
     }
-    EXPECT_GT(errors, 100);  // the corruption does reach the structure
 }
 
 TEST(C3dMalformed, SpecificDefects) {

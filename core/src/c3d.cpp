@@ -5,6 +5,7 @@
 #include "mograph/c3d.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <vector>
@@ -74,6 +75,13 @@ private:
     std::string_view b_;
     const std::string& name_;
 };
+
+// A double for a message, without converting an out-of-range value to an integer type.
+std::string num_str(double v) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.10g", v);
+    return buf;
+}
 
 std::string upper(std::string_view s) {
     std::string r(s);
@@ -266,9 +274,10 @@ MarkerMotion parse_c3d(std::string_view bytes, const std::string& name, const C3
 
     size_t off = 0;
     const double used_d = scalar("POINT", "USED", h_points, 2, off, true);
-    if (used_d < 1) r.fail(off, "the file has no 3D points (POINT:USED = 0)");
+    // Every value read from the file is range-checked before it becomes an integer.
+    if (!(used_d >= 1)) r.fail(off, "the file has no 3D points (POINT:USED = " + num_str(used_d) + ")");
     if (used_d > kC3dMaxMarkers)
-        r.fail(off, "POINT:USED = " + std::to_string(long(used_d)) + " markers is more than the limit of " +
+        r.fail(off, "POINT:USED = " + num_str(used_d) + " markers is more than the limit of " +
                         std::to_string(kC3dMaxMarkers));
     const size_t used = size_t(used_d);
 
@@ -277,10 +286,13 @@ MarkerMotion parse_c3d(std::string_view bytes, const std::string& name, const C3
     const bool is_float = scale < 0;
 
     const double rate = scalar("POINT", "RATE", h_rate, 20, off, false);
-    if (!std::isfinite(rate) || rate <= 0) r.fail(off, "POINT:RATE must be a positive number, got " + std::to_string(rate));
+    if (!std::isfinite(rate) || rate <= 0) r.fail(off, "POINT:RATE must be a positive number, got " + num_str(rate));
 
     const double data_block = scalar("POINT", "DATA_START", h_data, 16, off, true);
-    if (data_block < 1) r.fail(off, "POINT:DATA_START is block 0 (blocks start at 1)");
+    if (!(data_block >= 1)) r.fail(off, "POINT:DATA_START is block " + num_str(data_block) + " (blocks start at 1)");
+    if (data_block > double(bytes.size() / kBlock + 1))
+        r.fail(off, "POINT:DATA_START (block " + num_str(data_block) + ") is past the end of the file (" +
+                        std::to_string(bytes.size()) + " bytes)");
     const size_t data_start = (size_t(data_block) - 1) * kBlock;
 
     // Frames: the header's first..last, or POINT:FRAMES when the header has none (or a float
@@ -293,7 +305,7 @@ MarkerMotion parse_c3d(std::string_view bytes, const std::string& name, const C3
     }
     if (!std::isfinite(frames_d) || frames_d < 1) r.fail(off, "the file has no frames (last frame before first)");
     if (frames_d > kC3dMaxFrames)
-        r.fail(off, "frame count " + std::to_string(long(frames_d)) + " is more than the limit of " +
+        r.fail(off, "frame count " + num_str(frames_d) + " is more than the limit of " +
                         std::to_string(kC3dMaxFrames));
     const size_t frames = size_t(frames_d);
 
@@ -302,13 +314,15 @@ MarkerMotion parse_c3d(std::string_view bytes, const std::string& name, const C3
     double analog = h_analog;
     if (const Param* au = P.find("ANALOG", "USED"); au && au->count > 0 && au->type != -1) {
         double channels = count_value(r, *au);
+        if (!(channels >= 0 && channels <= 65535))
+            r.fail(au->data, "ANALOG:USED = " + num_str(channels) + " is not a channel count");
         double spf = h_analog_spf;
         if (const Param* ar = P.find("ANALOG", "RATE"); ar && ar->count > 0 && ar->type != -1) {
             double arate = number(r, *ar);
             double ratio = arate / rate;
             if (channels > 0 && (!std::isfinite(ratio) || ratio < 0.5 || ratio > 1e5 ||
                                  std::fabs(ratio - std::round(ratio)) > 1e-3))
-                r.fail(ar->data, "ANALOG:RATE / POINT:RATE = " + std::to_string(ratio) +
+                r.fail(ar->data, "ANALOG:RATE / POINT:RATE = " + num_str(ratio) +
                                      " is not a whole number of samples per frame");
             if (std::isfinite(ratio)) spf = std::round(ratio);
         }

@@ -26,7 +26,8 @@ def param(gid, name, ptype, dims, data):
 
 def build(used=2, labels=('LFHD', 'LANK'), rate=120.0, scale=-1.0, units='mm', proc=84,
           key=0x50, pointer=2, data_start=None, last=3, frames=3, analog_used=0,
-          analog_rate=120.0, extra=b'', cut=None, loop=False, label_dims=None):
+          analog_rate=120.0, extra=b'', cut=None, loop=False, label_dims=None, floats={}):
+    """floats: {(group id, name): value} writes that parameter as a float instead."""
     lab = b''.join(s.encode().ljust(8) for s in labels)
     recs = [group(1, 'POINT'),
             param(1, 'USED', 2, [], struct.pack('<H', used)),
@@ -39,6 +40,10 @@ def build(used=2, labels=('LFHD', 'LANK'), rate=120.0, scale=-1.0, units='mm', p
             group(2, 'ANALOG'),
             param(2, 'USED', 2, [], struct.pack('<H', analog_used)),
             param(2, 'RATE', 4, [], struct.pack('<f', analog_rate))]
+    for i, r in enumerate(recs):
+        for (gid, name), v in floats.items():
+            if r[1] == gid and r[2:2 + r[0]] == name.encode():
+                recs[i] = param(gid, name, 4, [], struct.pack('<f', v))
     if loop:  # the RATE record links back to the start of the USED record
         start = sum(len(r) for r in recs[:4])
         here = start + 2 + len('RATE')
@@ -81,6 +86,13 @@ CORPUS = {
     'no_points.c3d': build(used=0),
     'analog_rate_not_whole.c3d': build(analog_used=1, analog_rate=100.0),
     'analog_past_file.c3d': build(analog_used=8, analog_rate=1200.0),
+    # Counts written as floats out of any integer range: must be rejected, not converted.
+    'used_float_nan.c3d': build(floats={(1, 'USED'): math.nan}),
+    'used_float_huge.c3d': build(floats={(1, 'USED'): 1e30}),
+    'data_start_float_huge.c3d': build(floats={(1, 'DATA_START'): 1e30}),
+    'frames_float_huge.c3d': build(floats={(1, 'FRAMES'): 1e30}),
+    'analog_used_float_huge.c3d': build(floats={(2, 'USED'): 1e30}),
+    'analog_rate_huge.c3d': build(analog_used=1, analog_rate=1e30),
 }
 
 if __name__ == '__main__':
