@@ -1,0 +1,64 @@
+// Rollout: play a policy under a replay schedule (seed §4.4): at each step pick the greedy (or
+// epsilon-greedy) edge for the current target direction, move the character, score it with Eq.4.
+// The edge path then becomes motion through synthesize() (synthesis.hpp).
+#pragma once
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "mograph/environment.hpp"
+#include "mograph/policy.hpp"
+#include "mograph/schedule.hpp"
+
+namespace mograph {
+
+struct RolloutOptions {
+    int start_node = 0;
+    std::optional<Pose> start;    // default: the start node's own pose (Environment::start_pose)
+    double epsilon = 0;           // 0 = greedy
+    uint64_t seed = 1;            // for epsilon > 0
+    long max_steps = 1000000;     // a seconds schedule over zero-length edges would never end
+};
+
+struct RolloutResult {
+    std::vector<int> edges;
+    std::vector<Pose> poses;      // steps + 1: poses[0] is the start, poses[i+1] after edges[i]
+    std::vector<double> rewards;  // Eq.4 with the character's true heading, per step
+    std::vector<int> segment;     // replay segment of each step
+    std::vector<double> target;   // target angle of each step (from +x toward +z)
+    double duration = 0;          // seconds of motion
+    int steps() const { return int(edges.size()); }
+};
+
+// Throws InputError: the policy does not fit the graph or the environment's mode/bins, a paper
+// policy asked for a direction it was not trained on, a start node outside the graph, a dead-end
+// node on the way (naming it), or a replay that does not end within max_steps.
+RolloutResult rollout(const Environment& env, const Policy& policy, const Schedule& replay,
+                      const RolloutOptions& opt = {});
+
+// Per replay segment: mean reward, and the direction actually walked: the angle (from +x toward
+// +z) of the displacement over the segment's second half, after the turn toward the new target.
+struct SegmentStats {
+    double target = 0;
+    int steps = 0;
+    double mean_reward = 0;
+    double walked_angle = 0;
+    double length = 0;            // path length of the segment (metres)
+};
+std::vector<SegmentStats> segment_stats(const RolloutResult& r, const Schedule& replay);
+
+double path_length(const RolloutResult& r);
+double mean_reward(const RolloutResult& r);
+// Signed difference b - a wrapped to (-pi, pi].
+double angle_difference(double a, double b);
+
+// The synthesized world motion of a rollout (synthesize(), synthesis.hpp), placed so that its
+// start pose is the rollout's poses[0]. Throws InputError when the graph has no clips.
+Motion rollout_motion(const Environment& env, const RolloutResult& r, int start_node);
+
+// {edges, x, z, yaw, rewards, segment, target, duration, mean_reward}
+nlohmann::json rollout_to_json(const RolloutResult& r);
+
+}  // namespace mograph
