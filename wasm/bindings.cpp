@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "mograph/error.hpp"
 #include "mograph/session.hpp"
 
 using emscripten::val;
@@ -32,6 +33,7 @@ val frames_val(const mograph::ViewerFrames& f) {
     o.set("joints", f.joints);
     o.set("frames", f.frames);
     o.set("fps", f.fps);
+    o.set("markers", f.markers);
     o.set("parents", typed_copy("Int32Array", f.parents));
     o.set("xyz", typed_copy("Float32Array", f.xyz));
     val names = val::array();
@@ -67,7 +69,7 @@ public:
         files.swap(staged_);
         return guarded([&] {
             mograph::LoadOptions o;
-            json opt = options_json.empty() ? json::object() : json::parse(options_json);
+            json opt = parse(options_json);
             o.bvh_unit_scale = opt.value("bvh_unit_scale", 0.0);
             o.drop_tpose = opt.value("drop_tpose", false);
             o.amc_fps = opt.value("amc_fps", 120.0);
@@ -77,7 +79,52 @@ public:
     val motions() { return guarded([&] { return json_val(s_.motions_json()); }); }
     val motionFrames(int i) { return guarded([&] { return frames_val(s_.motion_frames(i)); }); }
 
+    // ---- graph ----
+    val graphSummary() { return guarded([&] { return json_val(s_.graph_summary()); }); }
+    val graphView() { return guarded([&] { return json_val(s_.graph_view_json()); }); }
+    val graphJson() { return guarded([&] { return val(s_.graph_json()); }); }
+    val loadGraph(const std::string& bytes, const std::string& name) {
+        return guarded([&] { return json_val(s_.load_graph(bytes, name)); });
+    }
+
+    // ---- learning ----
+    val startTraining(const std::string& spec) {
+        return guarded([&] { return json_val(s_.start_training(parse(spec))); });
+    }
+    val trainChunk(int n) { return guarded([&] { return json_val(s_.train_chunk(n)); }); }
+    std::string qHash() { return s_.q_hash(); }
+    val valueIteration() { return guarded([&] { return json_val(s_.value_iteration()); }); }
+
+    // ---- replay, export, steering ----
+    val rollout(const std::string& schedule, double seed) {
+        return guarded([&] { return replay_val(s_.rollout(schedule, uint64_t(seed))); });
+    }
+    val exportBvh() { return guarded([&] { return val(s_.export_bvh()); }); }
+    val steerReset() {
+        return guarded([&] { s_.steer_reset(); return val(true); });
+    }
+    val steerStep(double angle) { return guarded([&] { return replay_val(s_.steer_step(angle)); }); }
+
 private:
+    static val replay_val(const mograph::Session::Replay& r) {
+        val o = val::object();
+        o.set("frames", frames_val(r.frames));
+        o.set("trajectory", typed_copy("Float32Array", r.trajectory));
+        o.set("edge", typed_copy("Int32Array", r.edge));
+        o.set("target", typed_copy("Float32Array", r.target));
+        o.set("meanReward", r.mean_reward);
+        o.set("steps", r.steps);
+        return o;
+    }
+
+    static json parse(const std::string& text) {
+        try {
+            return text.empty() ? json::object() : json::parse(text);
+        } catch (const json::exception& e) {
+            throw mograph::InputError(std::string("malformed JSON from the page: ") + e.what());
+        }
+    }
+
     mograph::Session s_;
     std::vector<mograph::NamedBytes> staged_;
 };
@@ -91,5 +138,17 @@ EMSCRIPTEN_BINDINGS(mograph) {
         .function("addFile", &JsSession::addFile)
         .function("loadStaged", &JsSession::loadStaged)
         .function("motions", &JsSession::motions)
-        .function("motionFrames", &JsSession::motionFrames);
+        .function("motionFrames", &JsSession::motionFrames)
+        .function("startTraining", &JsSession::startTraining)
+        .function("trainChunk", &JsSession::trainChunk)
+        .function("qHash", &JsSession::qHash)
+        .function("valueIteration", &JsSession::valueIteration)
+        .function("graphSummary", &JsSession::graphSummary)
+        .function("graphView", &JsSession::graphView)
+        .function("graphJson", &JsSession::graphJson)
+        .function("loadGraph", &JsSession::loadGraph)
+        .function("rollout", &JsSession::rollout)
+        .function("exportBvh", &JsSession::exportBvh)
+        .function("steerReset", &JsSession::steerReset)
+        .function("steerStep", &JsSession::steerStep);
 }

@@ -169,6 +169,13 @@ async function train() {
 }
 $('train-button').onclick = () => job('training', train);
 $('cancel-button').onclick = () => worker.call('cancel');
+$('vi-button').onclick = () => job('value iteration', async () => {
+  if (!status.graph) throw new Error('build a motion graph first (Data → Build graph)');
+  const r = await worker.call('valueIteration');
+  status.hash = r.hash;
+  $('train-note').textContent = `value iteration (relative mode): ${r.iterations} sweeps, model mean reward ${r.mean_reward.toFixed(3)} · Q-table ${r.hash}`;
+  await replay();
+});
 
 // ---- replay and export ------------------------------------------------------------------------
 async function replay() {

@@ -80,7 +80,7 @@ export class View3D {
     this.clip = clip;
     const J = clip.joints;
     const pairs = [];
-    for (let j = 0; j < J; j++) if (clip.parents[j] >= 0) pairs.push(clip.parents[j], j);
+    if (!clip.markers) for (let j = 0; j < J; j++) if (clip.parents[j] >= 0) pairs.push(clip.parents[j], j);
     this.pairs = pairs;
     const g = new THREE.BufferGeometry();
     g.setAttribute('position', new THREE.BufferAttribute(new Float32Array(pairs.length * 3), 3));

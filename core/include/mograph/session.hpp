@@ -21,6 +21,7 @@ struct ViewerFrames {
     int joints = 0;
     int frames = 0;
     double fps = 30.0;
+    bool markers = false;            // C3D markers: draw points, not bones
     std::vector<int> parents;        // joints; -1 for the root
     std::vector<std::string> names;  // joints
     std::vector<float> xyz;          // frames x joints x 3, metres, Y up
@@ -35,7 +36,8 @@ ViewerFrames viewer_frames(const Motion& m);
 //   offset 8   uint32   J, joints
 //   offset 12  uint32   F, frames
 //   offset 16  float32  fps
-//   offset 20  int32[J] parent of each joint (-1 = root)
+//   offset 20  uint32   flags: bit 0 = markers (joints are C3D markers: draw points, not bones)
+//   offset 24  int32[J] parent of each joint (-1 = root)
 //   then       float32[F * J * 3] world positions, frame-major: frame f, joint j, x y z (metres, Y up)
 //   then       for each joint: uint8 name length n (names cut at 255 bytes), n bytes UTF-8
 std::string encode_viewer_frames(const Motion& m);
@@ -62,7 +64,7 @@ public:
 
     // ---- graph -----------------------------------------------------------------------------
     // params: {fps, window, ratio, threshold, blend} (seconds; any may be missing = default).
-    // Returns graph_summary_json().
+    // Returns graph_summary(): {nodes, edges, transitions, clips, frames, seconds, ...}.
     nlohmann::json build_graph(const nlohmann::json& params, const Progress& progress = {});
     bool has_graph() const;
     nlohmann::json graph_summary() const;
@@ -70,6 +72,9 @@ public:
     // frames, distance}]} (every node and edge kept after the SCC prune).
     nlohmann::json graph_view_json() const;
     std::string graph_json() const;  // the full graph (graph_io's graph_to_json)
+    // Use a graph built elsewhere (the CLI's `graph build -o`, the server): JSON or binary bytes.
+    // The motions become the graph's clips. Returns graph_summary().
+    nlohmann::json load_graph(const std::string& bytes, const std::string& name = "<graph>");
 
     // The distance-grid image (Fig.1 colours) of the last build, at most max_size pixels a side.
     // grid_info() says how pixels map to frame pairs: {width, height, frames, clips:[{name,
@@ -93,7 +98,7 @@ public:
 
     // Rollout of the greedy policy under a replay schedule ("50:+x,50:+z"). The result is kept
     // for export_bvh(). Returns frames to draw plus per-frame data.
-    struct RolloutResult {
+    struct Replay {
         ViewerFrames frames;
         std::vector<float> trajectory;     // frames x 3: root on the ground (y = 0)
         std::vector<int> edge;             // per frame: the graph edge being played
@@ -101,12 +106,12 @@ public:
         double mean_reward = 0;
         int steps = 0;
     };
-    RolloutResult rollout(const std::string& replay_schedule, uint64_t seed = 1);
+    Replay rollout(const std::string& replay_schedule, uint64_t seed = 1);
     std::string export_bvh() const;  // the last rollout's motion as BVH text
 
     // Interactive steering (relative-mode policy): start somewhere, then one edge at a time
     // toward a world direction (radians about +Y, 0 = +x, pi/2 = +z).
-    RolloutResult steer_step(double target_angle);
+    Replay steer_step(double target_angle);
     void steer_reset();
 
 private:
