@@ -1,0 +1,404 @@
+#include "app.hpp"
+
+#include <httplib.h>
+#undef _res  // httplib.h pulls in <resolv.h>, whose _res macro breaks Eigen's headers
+
+#include <cstdio>
+
+#include "mograph/error.hpp"
+#include "mograph/hash.hpp"
+#include "mograph/motion_graph.hpp"
+#include "pipeline.hpp"
+#include "static_files.hpp"
+
+using nlohmann::json;
+
+namespace mograph::server {
+
+// "application/json" is on Debian httplib's brotli list (compressed anew on every request);
+// the charset parameter keeps replies uncompressed and cheap.
+static const char* const kJson = "application/json; charset=utf-8";
+static const char* const kHexId = "([0-9a-f]{16})";
+
+static void send_json(httplib::Response& res, int status, const json& j) {
+    res.status = status;
+    // replace: request paths and file names may hold bytes that are not UTF-8
+    res.set_content(j.dump(-1, ' ', false, json::error_handler_t::replace), kJson);
+}
+
+static void send_error(httplib::Response& res, int status, const std::string& message) {
+    send_json(res, status, {{"error", message}});
+}
+
+static const char* status_sentence(int status) {
+    switch (status) {
+        case 400: return "bad request";
+        case 404: return "not found";
+        case 405: return "method not allowed";
+        case 413: return "request body too large";
+        case 414: return "request URI too long";
+        case 416: return "range not satisfiable";
+        case 422: return "unprocessable data";
+        case 503: return "busy, retry later";
+        default: return status >= 500 ? "internal server error" : "error";
+    }
+}
+
+// A JSON request body over its limit (uploads are limited by httplib itself).
+struct TooLarge : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+// Every handler's exceptions become JSON errors: unknown ids 404, bad data 422, bad requests 400.
+template <class F>
+static httplib::Server::Handler guarded(F f) {
+    return [f](const httplib::Request& req, httplib::Response& res) {
+        try {
+            f(req, res);
+        } catch (const NotFound& e) {
+            send_error(res, 404, e.what());
+        } catch (const TooLarge& e) {
+            send_error(res, 413, e.what());
+        } catch (const ParseError& e) {
+            send_error(res, 422, e.what());
+        } catch (const InputError& e) {
+            send_error(res, 400, e.what());
+        } catch (const json::exception& e) {
+            send_error(res, 400, std::string("malformed JSON: ") + e.what());
+        } catch (const std::exception& e) {
+            send_error(res, 500, e.what());
+        }
+    };
+}
+
+static json parse_body(const httplib::Request& req, uint64_t limit) {
+    if (req.body.size() > limit)  // JSON bodies have their own, smaller limit than uploads
+        throw TooLarge("request body too large (JSON bodies up to " + std::to_string(limit) + " bytes)");
+    if (req.body.empty()) return json::object();
+    json j = json::parse(req.body);  // json::parse_error -> 400 "malformed JSON"
+    if (!j.is_object()) throw InputError("the request body must be a JSON object");
+    return j;
+}
+
+App::App(ServerOptions options)
+    : opt_(std::move(options)),
+      store_(opt_.store_dir),
+      datasets_(opt_.data_dir, store_),
+      started_(std::chrono::steady_clock::now()),
+      jobs_(opt_.workers, opt_.max_queued_jobs) {
+    // A graph is visible only with its summary (written last); parts of a build that was killed
+    // before the summary are removed, so a rebuild starts clean.
+    std::set<std::string> committed;
+    for (const auto& name : store_.list("graphs"))
+        if (name.size() == 21 && name.substr(16) == ".json") committed.insert(name.substr(0, 16));
+    for (const auto& name : store_.list("graphs"))
+        if (!committed.count(name.substr(0, 16))) store_.remove("graphs", name);
+}
+
+App::~App() = default;
+
+json App::health() const {
+    auto uptime = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+    return {{"status", "ok"},
+            {"graph_format_version", MotionGraph::kFormatVersion},
+            {"artifact_version", kArtifactVersion},
+            {"workers", jobs_.workers()},
+            {"builds_started", uint64_t(graph_builds_ + policy_trains_)},
+            {"graph_builds", uint64_t(graph_builds_)},
+            {"policy_trains", uint64_t(policy_trains_)},
+            {"jobs", {{"queued", jobs_.queued()}, {"started", jobs_.started()},
+                      {"succeeded", jobs_.succeeded()}, {"failed", jobs_.failed()}}},
+            {"store", {{"artifacts", store_.artifact_count()}, {"stray_files_removed", store_.stray_files_removed()}}},
+            {"requests", uint64_t(requests_)},
+            {"uptime_seconds", uptime}};
+}
+
+void App::answer_job(httplib::Response& res, const std::string& id, const std::string& kind,
+                     const std::string& url, bool stored, std::function<void(Job&)> work) {
+    if (stored) {
+        send_json(res, 200, {{"id", id}, {"state", "done"}, {"url", url}});
+        return;
+    }
+    auto sub = jobs_.submit(id, kind, url, std::move(work));
+    if (!sub.job) {
+        send_error(res, 503, "too many builds are waiting; retry later");
+        return;
+    }
+    json st = sub.job->status_json();
+    std::string status_url = "/api/jobs/" + id;
+    json out = {{"id", id}, {"state", st["state"]}, {"url", url}, {"status_url", status_url}};
+    res.set_header("Location", status_url);
+    send_json(res, st["state"] == "done" ? 200 : 202, out);
+}
+
+void App::post_motion(const httplib::Request& req, httplib::Response& res) {
+    if (!req.has_param("name") || req.get_param_value("name").empty())
+        throw InputError("POST /api/motions needs ?name=<file name> (its extension picks the format)");
+    if (req.body.empty()) throw ParseError(req.get_param_value("name"), 0, "empty file");
+    auto r = datasets_.upload(req.get_param_value("name"), req.body, req.get_param_value("skeleton"));
+    send_json(res, r.created ? 201 : 200, r.info);
+}
+
+void App::post_graph(const httplib::Request& req, httplib::Response& res) {
+    json body = parse_body(req, opt_.max_json);
+    for (auto it = body.begin(); it != body.end(); ++it)
+        if (it.key() != "datasets" && it.key() != "params") throw InputError("unknown field '" + it.key() + "' (expected datasets, params)");
+    if (!body.contains("datasets") || !body["datasets"].is_array() || body["datasets"].empty() || body["datasets"].size() > 256)
+        throw InputError("'datasets' must be a list of 1 to 256 dataset ids (GET /api/datasets)");
+    std::vector<std::string> ids;
+    for (const auto& d : body["datasets"]) {
+        if (!d.is_string()) throw InputError("'datasets' must hold dataset id strings");
+        ids.push_back(d.get<std::string>());
+    }
+    json params = normalize_graph_params(body.value("params", json::object()));
+    // Content id: what the graph is made of (bytes via their hashes, params, format versions).
+    Hasher h;
+    h.text("mograph-graph").value(kArtifactVersion).value(MotionGraph::kFormatVersion).text(params.dump());
+    for (const auto& d : ids) h.text(datasets_.content_hash(d));
+    std::string id = h.hex();
+    bool stored = store_.has("graphs", id + ".json");
+    answer_job(res, id, "graph", "/api/graphs/" + id, stored, [this, id, ids, params](Job& job) {
+        if (store_.has("graphs", id + ".json")) return;  // built by an earlier attempt or process
+        ++graph_builds_;
+        std::vector<DatasetInput> inputs;
+        for (const auto& d : ids) inputs.push_back(datasets_.resolve(d));
+        auto files = build_graph_files(inputs, params, [&job](const std::string& s, double f) { job.progress(s, f); });
+        for (size_t i = 0; i < files.size(); ++i) {
+            if (i + 1 == files.size() && opt_.debug_build_delay_ms > 0) {
+                // Test hook: a window in which the process can be killed with some files written
+                // and the commit marker not yet.
+                job.progress("storing", 0.5);
+                std::this_thread::sleep_for(std::chrono::milliseconds(opt_.debug_build_delay_ms));
+            }
+            store_.write("graphs", id + "." + files[i].suffix, files[i].bytes);
+        }
+    });
+}
+
+std::string App::graph_summary(const std::string& id) {
+    {
+        std::lock_guard<std::mutex> lock(cache_mutex_);
+        auto it = summary_cache_.find(id);
+        if (it != summary_cache_.end()) return it->second;
+    }
+    auto s = store_.read("graphs", id + ".json");
+    if (!s) return "";
+    std::lock_guard<std::mutex> lock(cache_mutex_);
+    if (summary_cache_.size() > 256) summary_cache_.clear();  // bounded; rereading is cheap
+    summary_cache_[id] = *s;
+    return *s;
+}
+
+// Immutable content-addressed bytes: cache forever, revalidate by id.
+static bool not_modified(const httplib::Request& req, httplib::Response& res, const std::string& etag) {
+    res.set_header("ETag", etag);
+    res.set_header("Cache-Control", "public, max-age=31536000, immutable");
+    if (req.get_header_value("If-None-Match") == etag) {
+        res.status = 304;
+        return true;
+    }
+    return false;
+}
+
+void App::get_graph(const httplib::Request& req, httplib::Response& res, const std::string& part) {
+    std::string id = req.matches[1];
+    std::string summary = graph_summary(id);
+    if (summary.empty()) {
+        if (auto job = jobs_.find(id)) {
+            json st = job->status_json();
+            if (st["state"] == "failed") return send_error(res, 422, "the build of graph " + id + " failed: " + st["error"].get<std::string>());
+            st["status_url"] = "/api/jobs/" + id;
+            return send_json(res, 202, st);
+        }
+        throw NotFound("unknown graph '" + id + "'");
+    }
+    std::string etag = "\"" + id + (part.empty() ? "" : "-" + part) + "\"";
+    if (part.empty()) {
+        if (not_modified(req, res, etag)) return;
+        res.status = 200;
+        res.set_content(summary, kJson);
+        return;
+    }
+    std::string name, type;
+    if (part == "grid.png") {
+        name = id + ".png", type = "image/png";
+    } else if (part == "graph") {
+        name = id + ".graph.json", type = kJson;
+    } else if (part == "view") {
+        name = id + ".view.json", type = kJson;
+    } else {  // motion
+        int clips = json::parse(summary).value("clips", 0);
+        std::string c = req.has_param("clip") ? req.get_param_value("clip") : "0";
+        if (c.empty() || c.size() > 6 || c.find_first_not_of("0123456789") != std::string::npos || std::stoi(c) >= clips)
+            throw InputError("clip must be a number from 0 to " + std::to_string(clips - 1));
+        name = id + ".clip" + c + ".mgvf", type = "application/octet-stream";
+        etag = "\"" + id + "-clip" + c + "\"";
+    }
+    if (not_modified(req, res, etag)) return;
+    auto bytes = store_.read("graphs", name);
+    if (!bytes) throw NotFound("graph " + id + " has no " + part);
+    res.status = 200;
+    res.set_content(std::move(*bytes), type.c_str());
+}
+
+void App::post_policy(const httplib::Request& req, httplib::Response& res) {
+    std::string graph = req.matches[1];
+    json body = parse_body(req, opt_.max_json);
+    if (!store_.has("graphs", graph + ".json")) {
+        if (auto job = jobs_.find(graph); job && job->state() != JobState::Failed)
+            return send_error(res, 409, "graph " + graph + " is still being built (GET /api/jobs/" + graph + ")");
+        throw NotFound("unknown graph '" + graph + "'");
+    }
+    json spec = normalize_policy_spec(body);
+    Hasher h;
+    h.text("mograph-policy").value(kArtifactVersion).text(graph).text(spec.dump());
+    std::string id = h.hex();
+    bool stored = store_.has("policies", id + ".json");
+    answer_job(res, id, "policy", "/api/policies/" + id, stored, [this, id, graph, spec](Job& job) {
+        if (store_.has("policies", id + ".json")) return;
+        ++policy_trains_;
+        auto graph_bytes = store_.read("graphs", graph + ".graph");
+        if (!graph_bytes) throw InputError("graph " + graph + " has no stored graph file");
+        std::string policy = train_policy_file(*graph_bytes, spec, [&job](const std::string& s, double f) { job.progress(s, f); });
+        json p = json::parse(policy);
+        p["id"] = id;
+        p["graph"] = graph;
+        p["request"] = spec;
+        if (opt_.debug_build_delay_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(opt_.debug_build_delay_ms));
+        store_.write("policies", id + ".json", p.dump());
+    });
+}
+
+void App::get_policy(const httplib::Request& req, httplib::Response& res) {
+    std::string id = req.matches[1];
+    auto p = store_.read("policies", id + ".json");
+    if (!p) {
+        if (auto job = jobs_.find(id)) {
+            json st = job->status_json();
+            if (st["state"] == "failed") return send_error(res, 422, "training policy " + id + " failed: " + st["error"].get<std::string>());
+            st["status_url"] = "/api/jobs/" + id;
+            return send_json(res, 202, st);
+        }
+        throw NotFound("unknown policy '" + id + "'");
+    }
+    if (not_modified(req, res, "\"" + id + "\"")) return;
+    res.status = 200;
+    res.set_content(std::move(*p), kJson);
+}
+
+void App::get_rollout(const httplib::Request& req, httplib::Response& res) {
+    std::string id = req.matches[1];
+    auto p = store_.read("policies", id + ".json");
+    if (!p) throw NotFound("unknown policy '" + id + "'");
+    if (!req.has_param("schedule") || req.get_param_value("schedule").empty())
+        throw InputError("rollout needs ?schedule=<steps>:<direction>,... e.g. 50:+x,50:+z");
+    std::string schedule = req.get_param_value("schedule");
+    uint64_t seed = 1;
+    if (req.has_param("seed")) {
+        std::string s = req.get_param_value("seed");
+        if (s.empty() || s.size() > 19 || s.find_first_not_of("0123456789") != std::string::npos)
+            throw InputError("seed must be a non-negative whole number");
+        seed = std::stoull(s);
+    }
+    std::string format = req.has_param("format") ? req.get_param_value("format") : "json";
+    if (format != "json" && format != "frames") throw InputError("format must be json or frames");
+    std::string graph = json::parse(*p).at("graph").get<std::string>();
+    auto g = store_.read("graphs", graph + ".graph");
+    if (!g) throw NotFound("the graph of policy " + id + " is gone");
+    std::string out = rollout_policy(*g, *p, schedule, seed, format == "frames");
+    res.status = 200;
+    res.set_content(std::move(out), format == "frames" ? "application/octet-stream" : kJson);
+}
+
+void App::get_job(const httplib::Request& req, httplib::Response& res) {
+    std::string id = req.matches[1];
+    if (auto job = jobs_.find(id)) return send_json(res, 200, job->status_json());
+    // Finished in an earlier run of the server (or forgotten): the store knows.
+    if (store_.has("graphs", id + ".json"))
+        return send_json(res, 200, {{"id", id}, {"kind", "graph"}, {"state", "done"}, {"progress", 1.0}, {"result", "/api/graphs/" + id}});
+    if (store_.has("policies", id + ".json"))
+        return send_json(res, 200, {{"id", id}, {"kind", "policy"}, {"state", "done"}, {"progress", 1.0}, {"result", "/api/policies/" + id}});
+    throw NotFound("unknown job '" + id + "'");
+}
+
+void App::install(httplib::Server& srv) {
+    const std::string hex = kHexId;
+    srv.Get("/api/health", guarded([this](const httplib::Request&, httplib::Response& res) { send_json(res, 200, health()); }));
+    srv.Get("/api/datasets", guarded([this](const httplib::Request&, httplib::Response& res) { send_json(res, 200, datasets_.list_json()); }));
+    srv.Post("/api/motions", guarded([this](const httplib::Request& q, httplib::Response& r) { post_motion(q, r); }));
+    srv.Post("/api/graphs", guarded([this](const httplib::Request& q, httplib::Response& r) { post_graph(q, r); }));
+    srv.Get("/api/graphs/" + hex, guarded([this](const httplib::Request& q, httplib::Response& r) { get_graph(q, r, ""); }));
+    for (std::string part : {"grid.png", "motion", "graph", "view"}) {
+        std::string pattern = "/api/graphs/" + hex + "/" + (part == "grid.png" ? std::string("grid\\.png") : part);
+        srv.Get(pattern, guarded([this, part](const httplib::Request& q, httplib::Response& r) { get_graph(q, r, part); }));
+    }
+    srv.Post("/api/graphs/" + hex + "/policies", guarded([this](const httplib::Request& q, httplib::Response& r) { post_policy(q, r); }));
+    srv.Get("/api/policies/" + hex, guarded([this](const httplib::Request& q, httplib::Response& r) { get_policy(q, r); }));
+    srv.Get("/api/policies/" + hex + "/rollout", guarded([this](const httplib::Request& q, httplib::Response& r) { get_rollout(q, r); }));
+    srv.Get("/api/jobs/" + hex, guarded([this](const httplib::Request& q, httplib::Response& r) { get_job(q, r); }));
+    // Everything else: the web app, or a JSON 404.
+    srv.Get(".*", guarded([this](const httplib::Request& req, httplib::Response& res) {
+        if (req.path == "/api" || req.path.rfind("/api/", 0) == 0) throw NotFound("no API route " + req.path);
+        if (opt_.web_dir.empty() || !serve_static(opt_.web_dir, req, res)) throw NotFound("not found: " + req.path);
+    }));
+
+    srv.set_pre_routing_handler([this](const httplib::Request&, httplib::Response&) {
+        ++requests_;
+        return httplib::Server::HandlerResponse::Unhandled;
+    });
+    // Errors httplib answers itself (413 over the payload limit, 404 for unrouted methods, 400
+    // for broken requests) get a JSON body too.
+    srv.set_error_handler(httplib::Server::HandlerWithResponse([this](const httplib::Request&, httplib::Response& res) {
+        if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
+        std::string msg = status_sentence(res.status);
+        if (res.status == 413) msg += " (uploads up to " + std::to_string(opt_.max_upload) + " bytes, JSON bodies up to " + std::to_string(opt_.max_json) + ")";
+        send_error(res, res.status, msg);
+        return httplib::Server::HandlerResponse::Handled;
+    }));
+}
+
+// ---- HttpServer --------------------------------------------------------------------------------
+
+HttpServer::HttpServer(ServerOptions options)
+    : app_(std::make_unique<App>(std::move(options))), srv_(std::make_unique<httplib::Server>()) {
+    const ServerOptions& o = app_->options();
+    int threads = std::max(2, o.http_threads);
+    srv_->new_task_queue = [threads] { return new httplib::ThreadPool(size_t(threads)); };
+    srv_->set_payload_max_length(size_t(o.max_upload));
+    srv_->set_keep_alive_max_count(1000);
+    srv_->set_keep_alive_timeout(5);
+    srv_->set_default_headers({{"Cross-Origin-Opener-Policy", "same-origin"},     // crossOriginIsolated:
+                               {"Cross-Origin-Embedder-Policy", "require-corp"},  // wasm threads
+                               {"Cross-Origin-Resource-Policy", "same-origin"},
+                               {"X-Content-Type-Options", "nosniff"}});
+    app_->install(*srv_);
+}
+
+HttpServer::~HttpServer() { stop(); }
+
+int HttpServer::start() {
+    const ServerOptions& o = app_->options();
+    port_ = o.port == 0 ? srv_->bind_to_any_port(o.host) : (srv_->bind_to_port(o.host, o.port) ? o.port : -1);
+    if (port_ <= 0) throw InputError("cannot listen on " + o.host + ":" + std::to_string(o.port));
+    bound_ = true;
+    thread_ = std::thread([this] { srv_->listen_after_bind(); });
+    return port_;
+}
+
+void HttpServer::run() {
+    const ServerOptions& o = app_->options();
+    port_ = o.port == 0 ? srv_->bind_to_any_port(o.host) : (srv_->bind_to_port(o.host, o.port) ? o.port : -1);
+    if (port_ <= 0) throw InputError("cannot listen on " + o.host + ":" + std::to_string(o.port));
+    bound_ = true;
+    std::printf("serving on http://%s:%d/\n", o.host.c_str(), port_);
+    std::fflush(stdout);
+    srv_->listen_after_bind();
+}
+
+void HttpServer::stop() {
+    if (bound_) srv_->stop();
+    if (thread_.joinable()) thread_.join();
+    bound_ = false;
+}
+
+}  // namespace mograph::server

@@ -1,0 +1,45 @@
+// The server's only contact with the core's graph and learning code: validate request
+// parameters, build a graph's stored files, train a policy, roll it out. Everything else in
+// server/ is HTTP, storage and jobs.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "datasets.hpp"
+#include "mograph/progress.hpp"
+
+namespace mograph::server {
+
+// Bumped when the stored files of a graph or policy change meaning; part of every content id.
+constexpr int kArtifactVersion = 1;
+
+// Graph request params with every default filled in, so {} and the spelled-out defaults get the
+// same content id. Unknown keys and wrong types throw InputError (400).
+nlohmann::json normalize_graph_params(const nlohmann::json& params);
+// Policy request {schedule, mode, params, seed} checked and completed the same way.
+nlohmann::json normalize_policy_spec(const nlohmann::json& body);
+
+struct StoredFile {
+    std::string suffix;   // "<id>.<suffix>" in the store's graphs/ folder
+    std::string bytes;
+};
+// A graph's files in write order. The last one, "json" (the summary), is the commit marker: a
+// graph exists exactly when its summary does, so files of a build killed halfway stay invisible.
+// The summary's "clips" field says how many "clip<i>.mgvf" viewer-frame files there are.
+std::vector<StoredFile> build_graph_files(const std::vector<DatasetInput>& datasets,
+                                          const nlohmann::json& params, const Progress& progress);
+
+// Trains on the stored graph (its "graph" file) and returns the policy file: JSON with the greedy
+// table, the learning curve and the Q-table hash.
+std::string train_policy_file(const std::string& graph_bytes, const nlohmann::json& spec,
+                              const Progress& progress);
+
+// Greedy rollout of a stored policy under a replay schedule ("50:+x,50:+z"). JSON unless
+// `frames`, then the viewer-frame binary (session.hpp encode_viewer_frames).
+std::string rollout_policy(const std::string& graph_bytes, const std::string& policy_bytes,
+                           const std::string& schedule, uint64_t seed, bool frames);
+
+}  // namespace mograph::server

@@ -1,0 +1,50 @@
+// The server's on-disk store: one folder, one file per artifact, every file written atomically
+// (core write_file_atomic: temp file, fsync, rename). The index is rebuilt from the folder at
+// start; stray temp files (a build killed mid-write) are deleted, so a crash or kill -9 never
+// leaves a half-written artifact visible.
+//
+// Layout: <root>/<kind>/<id>.<ext>, e.g. graphs/3f...a1.graph, policies/9c...02.json.
+#pragma once
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace mograph::server {
+
+class Store {
+public:
+    // Creates the folder when missing. Throws InputError when it cannot.
+    explicit Store(std::string root);
+
+    const std::string& root() const { return root_; }
+
+    // kind: a sub-folder ("motions", "graphs", ...); name: "<id>.<ext>" (letters, digits, '.', '-', '_').
+    bool has(const std::string& kind, const std::string& name) const;
+    std::optional<std::string> read(const std::string& kind, const std::string& name) const;
+    // Atomic: readers see the old file or the whole new one. Throws InputError on failure.
+    void write(const std::string& kind, const std::string& name, const std::string& bytes);
+    std::vector<std::string> list(const std::string& kind) const;  // names, sorted
+    void remove(const std::string& kind, const std::string& name);
+
+    // What the last scan found and removed (for logs and tests).
+    int stray_files_removed() const { return stray_removed_; }
+    size_t artifact_count() const;
+
+private:
+    std::string path(const std::string& kind, const std::string& name) const;
+    void scan();
+
+    std::string root_;
+    mutable std::mutex mutex_;
+    std::map<std::string, std::set<std::string>> index_;  // kind -> names
+    int stray_removed_ = 0;
+};
+
+// True for a name the store accepts (no separators, no "..", not empty, not a temp name).
+bool valid_artifact_name(const std::string& name);
+
+}  // namespace mograph::server
