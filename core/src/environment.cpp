@@ -91,7 +91,7 @@ Environment::Environment(const MotionGraph& g, const EnvOptions& opt) : g_(&g), 
     }
 
     const int E = g.edge_count();
-    ux_.resize(E); uz_.resize(E); len_.resize(E);
+    ux_.resize(E); uz_.resize(E); len_.resize(E); cd_.resize(E); sd_.resize(E);
     for (int e = 0; e < E; ++e) {
         const auto& ed = g.edges[e];
         double vx = ed.dx, vz = ed.dz;
@@ -110,6 +110,8 @@ Environment::Environment(const MotionGraph& g, const EnvOptions& opt) : g_(&g), 
             vx += c * ex + s * ez - sx;
             vz += -s * ex + c * ez - sz;
         }
+        cd_[e] = det::cos(ed.dyaw);
+        sd_[e] = det::sin(ed.dyaw);
         double l = std::sqrt(vx * vx + vz * vz);
         len_[e] = l;
         ux_[e] = l > 0 ? vx / l : 0.0;

@@ -80,12 +80,14 @@ void QLearner::run_episode(bool record, EpisodeTrace* trace) {
         trace->target_angle = theta;
         trace->poses.push_back(pose);
     }
-    double yaw = pose.yaw, ret = 0;
+    // Paper mode: the target in the heading frame, (cos rho, sin rho) with rho = theta + yaw, is
+    // turned by each edge's dyaw (a 2x2 rotation; the drift over one episode is ~1e-14).
+    double cr = det::cos(theta + pose.yaw), sr = det::sin(theta + pose.yaw), ret = 0;
     const double mu = p_.mu;
     for (int t = 0; t < p_.max_steps; ++t) {
         const int e = choose(node, ctx);
         const GraphEdge& ed = g.edges[e];
-        const double r = paper ? env_->reward(e, yaw, theta) : env_->bin_reward(ctx, e);
+        const double r = paper ? env_->unit_x(e) * cr + env_->unit_z(e) * sr : env_->bin_reward(ctx, e);
         const int next = ed.to;
         const int next_ctx = paper ? ctx : env_->next_bin(ctx, e);
         // Bootstrap from max_a' Q(s', a') even at the step limit: that is a truncation.
@@ -95,7 +97,12 @@ void QLearner::run_episode(bool record, EpisodeTrace* trace) {
         double& qsa = q_[size_t(ctx) * size_t(E) + size_t(e)];
         qsa = (1.0 - mu) * qsa + mu * (r + discount_[e] * best);
         ret += r;
-        yaw += ed.dyaw;
+        if (paper) {
+            const double c = env_->cos_dyaw(e), s = env_->sin_dyaw(e);
+            const double ncr = cr * c - sr * s;
+            sr = sr * c + cr * s;
+            cr = ncr;
+        }
         if (record) {
             pose = env_->step(pose, e);
             trace->edges.push_back(e);

@@ -69,6 +69,13 @@ public:
 
     Pose step(const Pose& p, int e) const { return step_pose(p, g_->edges[e]); }
 
+    // For the learner's inner loop: the unit displacement and cos/sin of the edge's dyaw, so the
+    // target's (cos rho, sin rho) can be carried along by a rotation instead of trig per step.
+    double unit_x(int e) const { return ux_[e]; }
+    double unit_z(int e) const { return uz_[e]; }
+    double cos_dyaw(int e) const { return cd_[e]; }
+    double sin_dyaw(int e) const { return sd_[e]; }
+
     // Relative mode: bin b covers rho in [(b - 1/2) w, (b + 1/2) w), w = 2 pi / bins.
     int bins() const { return opt_.bins; }
     int bin_of(double rho) const;
@@ -81,6 +88,7 @@ private:
     const MotionGraph* g_;
     EnvOptions opt_;
     std::vector<double> ux_, uz_, len_;        // unit displacement of the reward joint, and its length
+    std::vector<double> cd_, sd_;              // cos / sin of each edge's dyaw
     std::vector<Pose> start_;
     std::vector<int> next_bin_;
     std::vector<double> bin_reward_;
