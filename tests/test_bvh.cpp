@@ -477,14 +477,16 @@ std::string expect_parse_error(Parse parse, const std::string& bytes, const std:
     return "";
 }
 
-// Every file in a corpus folder must be rejected with a ParseError; `expected` maps some file
-// names to a phrase their message must contain. Other formats' corpora can follow this pattern.
+// Every file with extension `ext` in a corpus folder must be rejected with a ParseError (the
+// folder may also hold the script that made them); `expected` maps file names to a phrase their
+// message must contain. Other formats' corpora can follow this pattern.
 template <class Parse>
-int check_corpus(const std::string& folder, Parse parse, const std::map<std::string, std::string>& expected) {
+int check_corpus(const std::string& folder, const std::string& ext, Parse parse,
+                 const std::map<std::string, std::string>& expected) {
     int n = 0;
     std::vector<fs::path> files;
     for (auto& e : fs::directory_iterator(folder))
-        if (e.is_regular_file()) files.push_back(e.path());
+        if (e.is_regular_file() && e.path().extension() == ext) files.push_back(e.path());
     std::sort(files.begin(), files.end());
     for (auto& p : files) {
         std::string name = p.filename().string();
@@ -552,7 +554,7 @@ TEST(BvhMalformed, CorpusFolder) {
         {"binary_garbage.bvh", "expected HIERARCHY"},
         {"nul_bytes.bvh", "got '-4?'"},
     };
-    int n = check_corpus(test::test_data("malformed/bvh"), parse_default, expected);
+    int n = check_corpus(test::test_data("malformed/bvh"), ".bvh", parse_default, expected);
     EXPECT_GE(n, 12);
     // Every expectation names a file that exists (a renamed file must not silently skip its check).
     for (auto& [name, phrase] : expected)
