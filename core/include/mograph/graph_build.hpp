@@ -1,0 +1,45 @@
+// Building the motion graph (Kovar et al. 2002; seed §2.1-2.2) from clips of one skeleton.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "mograph/motion_graph.hpp"
+#include "mograph/progress.hpp"
+
+namespace mograph {
+
+// What building did, stage by stage, for the CLI and the page to show.
+struct GraphBuildReport {
+    int clips = 0;
+    int frames = 0;                  // all clips' frames after resampling to params.fps
+    int window_frames = 0, blend_frames = 0;
+    int64_t pairs = 0;               // grid entries evaluated
+    int local_minima = 0;            // 8-neighbour local minima (below the threshold, if any)
+    int selected = 0;                // transitions kept by the ratio
+    int transitions_skipped = 0;     // selected but the blend does not fit inside the clips
+    int nodes_before = 0, edges_before = 0, transition_edges_before = 0;
+    int nodes_after = 0, edges_after = 0, transition_edges_after = 0;
+    int frames_kept = 0;             // source frames on original edges that survive SCC pruning
+    double frames_kept_share = 0;    // frames_kept / frames
+    std::vector<std::pair<std::string, double>> stage_seconds;  // resample, points, grid, edges, scc
+    std::string message;             // why the graph is empty; empty otherwise
+};
+
+// Resample every clip to params.fps, compute point clouds, find transitions (Eq.1 grid, local
+// minima, threshold/ratio), put nodes at clip starts and ends and at every transition endpoint,
+// make edges (original pieces between consecutive nodes of a clip + transition clips), then keep
+// the largest strongly connected component. Bad input (no clips, a clip with fewer than two
+// frames or shorter than the window or the blend, NaN, clips with different skeletons, bad
+// parameters) throws InputError naming the clip. If no transition survives, returns a graph with
+// the clips but no nodes or edges and says why in report->message.
+MotionGraph build_motion_graph(const std::vector<Motion>& clips, const GraphParams& params,
+                               const Progress& progress = {}, GraphBuildReport* report = nullptr);
+
+// Ground displacement (dx, dz) of `to` relative to `from` in from's heading frame, and the
+// heading change wrapped to (-pi, pi] (GraphEdge's convention).
+void edge_motion(const Vec3& from_pos, const Quat& from_rot, const Vec3& to_pos, const Quat& to_rot,
+                 double& dx, double& dz, double& dyaw);
+
+}  // namespace mograph
