@@ -80,6 +80,15 @@ public:
     val motionFrames(int i) { return guarded([&] { return frames_val(s_.motion_frames(i)); }); }
 
     // ---- graph ----
+    // progress: a JS function (stage, fraction) or null; called synchronously from the build.
+    val buildGraph(const std::string& params, val progress) {
+        return guarded([&] {
+            mograph::Progress p;
+            if (progress.typeOf().as<std::string>() == "function")
+                p = [&progress](const std::string& stage, double f) { progress(stage, f); };
+            return json_val(s_.build_graph(parse(params), p));
+        });
+    }
     val graphSummary() { return guarded([&] { return json_val(s_.graph_summary()); }); }
     val graphView() { return guarded([&] { return json_val(s_.graph_view_json()); }); }
     val graphJson() { return guarded([&] { return val(s_.graph_json()); }); }
@@ -143,6 +152,7 @@ EMSCRIPTEN_BINDINGS(mograph) {
         .function("trainChunk", &JsSession::trainChunk)
         .function("qHash", &JsSession::qHash)
         .function("valueIteration", &JsSession::valueIteration)
+        .function("buildGraph", &JsSession::buildGraph)
         .function("graphSummary", &JsSession::graphSummary)
         .function("graphView", &JsSession::graphView)
         .function("graphJson", &JsSession::graphJson)

@@ -107,7 +107,8 @@ async function buildGraph() {
     $('graph-summary').textContent = `${s.nodes} nodes, ${s.edges} edges (${s.transitions ?? '?'} transitions) in ${r.seconds.toFixed(2)} s`;
     graphView.setGraph(r.view);
     $('graph-note').textContent = r.view.note ?? `${s.nodes} nodes and ${s.edges} edges in the largest strongly connected component`;
-    await gridView.setGrid(r.grid);
+    if (r.grid) await gridView.setGrid(r.grid);
+    else reportError(`distance grid: ${r.gridError}`);
     resetLearning();
     setStatus('graph ready');
   } catch (e) {
@@ -140,7 +141,12 @@ const data = new DataPanel({
 $('build-button').onclick = () => job('building', buildGraph);
 
 // ---- training ---------------------------------------------------------------------------------
-for (const b of document.querySelectorAll('[data-preset]')) b.onclick = () => trainRows.setRows(PRESETS[b.dataset.preset]);
+// A preset also sets a replay that visits its directions in order (exp 2-2 draws a square).
+for (const b of document.querySelectorAll('[data-preset]')) b.onclick = () => {
+  const rows = PRESETS[b.dataset.preset];
+  trainRows.setRows(rows);
+  replayRows.setRows(rows.length === 1 ? [[40, rows[0][1]]] : rows.map(([, d]) => [12, d]));
+};
 
 async function train() {
   if (!status.graph) throw new Error('build a motion graph first (Data → Build graph)');
@@ -251,7 +257,10 @@ function frame(t) {
   const f = playback.tick(dt);
   if (view) {
     if (clip) view.showFrame(f);
-    if (status.steering) view.arrow.visible = true, view.arrow.setDirection(new (view.arrow.position.constructor)(Math.cos(steerAngle), 0, Math.sin(steerAngle)));
+    if (status.steering) {  // the arrow follows the compass at once, before the next edge starts
+      view.arrow.visible = true;
+      view.arrow.setDirection(new (view.arrow.position.constructor)(Math.cos(steerAngle), 0, Math.sin(steerAngle)));
+    }
     view.render();
     status.framesDrawn = view.framesDrawn;
   }

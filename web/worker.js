@@ -56,8 +56,10 @@ const commands = {
     const summary = check(session.buildGraph(JSON.stringify(params ?? {}), (stage, fraction) => progress({ stage, fraction })));
     const seconds = (now() - t0) / 1000;
     const view = check(session.graphView());
-    const grid = check(session.gridImage(gridSize ?? 512));
-    return { summary, view, grid, seconds };
+    // The grid image is a view: if it fails, the graph still stands.
+    let grid = null, gridError = null;
+    try { grid = check(session.gridImage(gridSize ?? 512)); } catch (e) { gridError = String(e.message ?? e); }
+    return { summary, view, grid, gridError, seconds };
   },
   // Trains in chunks, posting the learning curve as it grows.
   async train({ spec, chunk }, progress) {

@@ -1,6 +1,7 @@
 // Session: plain-data glue over the core for the browser and the server (see session.hpp).
 #include "mograph/session.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -8,6 +9,7 @@
 #include "mograph/error.hpp"
 #include "mograph/kinematics.hpp"
 #include "mograph/environment.hpp"
+#include "mograph/graph_build.hpp"
 #include "mograph/graph_io.hpp"
 #include "mograph/policy.hpp"
 #include "mograph/q_learning.hpp"
@@ -62,6 +64,15 @@ struct Reader {
 };
 
 constexpr uint32_t kViewerVersion = 1;
+
+template <class T> T get_or(const nlohmann::json& j, const char* key, T fallback) {
+    if (!j.contains(key) || j[key].is_null()) return fallback;
+    try {
+        return j[key].get<T>();
+    } catch (const nlohmann::json::exception&) {
+        throw InputError(std::string("parameter '") + key + "' has the wrong type: " + j[key].dump());
+    }
+}
 
 }  // namespace
 
@@ -213,18 +224,6 @@ namespace mograph {
 
 // ---- learning -------------------------------------------------------------------------------
 
-namespace {
-
-template <class T> T get_or(const nlohmann::json& j, const char* key, T fallback) {
-    if (!j.contains(key) || j[key].is_null()) return fallback;
-    try {
-        return j[key].get<T>();
-    } catch (const nlohmann::json::exception&) {
-        throw InputError(std::string("parameter '") + key + "' has the wrong type: " + j[key].dump());
-    }
-}
-
-}  // namespace
 
 nlohmann::json Session::start_training(const nlohmann::json& spec) {
     const MotionGraph& g = impl_->need_graph();
@@ -415,6 +414,49 @@ Session::Replay Session::steer_step(double target_angle) {
 namespace mograph {
 
 // ---- graph ----------------------------------------------------------------------------------
+
+namespace {
+
+GraphParams graph_params_from(const nlohmann::json& j) {
+    if (!j.is_object()) throw InputError("graph parameters must be a JSON object");
+    GraphParams p;
+    p.fps = get_or<double>(j, "fps", p.fps);
+    p.window_seconds = get_or<double>(j, "window", p.window_seconds);
+    p.blend_seconds = get_or<double>(j, "blend", p.blend_seconds);
+    p.ratio = get_or<double>(j, "ratio", p.ratio);
+    p.threshold = get_or<double>(j, "threshold", p.threshold);
+    p.min_clip_gap_frames = get_or<int>(j, "min_clip_gap_frames", p.min_clip_gap_frames);
+    return p;
+}
+
+nlohmann::json report_json(const GraphBuildReport& r, double seconds) {
+    nlohmann::json stages = nlohmann::json::object();
+    for (const auto& [name, t] : r.stage_seconds) stages[name] = t;
+    return {{"frames", r.frames}, {"window_frames", r.window_frames}, {"blend_frames", r.blend_frames},
+            {"pairs", r.pairs}, {"local_minima", r.local_minima}, {"selected", r.selected},
+            {"transitions_skipped", r.transitions_skipped}, {"nodes_before", r.nodes_before},
+            {"edges_before", r.edges_before}, {"frames_kept", r.frames_kept},
+            {"frames_kept_share", r.frames_kept_share}, {"stage_seconds", stages}, {"seconds", seconds}};
+}
+
+}  // namespace
+
+nlohmann::json Session::build_graph(const nlohmann::json& params, const Progress& progress) {
+    if (impl_->motions.empty()) throw InputError("no motion loaded: load files or the walker first");
+    GraphParams p = graph_params_from(params);
+    GraphBuildReport report;
+    auto t0 = std::chrono::steady_clock::now();
+    auto g = std::make_unique<MotionGraph>(build_motion_graph(impl_->motions, p, progress, &report));
+    double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (g->node_count() == 0 || g->edge_count() == 0)
+        throw InputError(report.message.empty() ? std::string("the motion graph is empty: no transitions; try a larger ratio or threshold")
+                                                : "the motion graph is empty: " + report.message);
+    impl_->drop_graph();
+    impl_->graph = std::move(g);
+    impl_->build_report = report_json(report, seconds);
+    impl_->grid = {};
+    return graph_summary();
+}
 
 bool Session::has_graph() const { return impl_->graph != nullptr; }
 
