@@ -1,0 +1,57 @@
+// Transition points (Kovar 2002 §3.1, seed §2.2): local minima of the distance grid, kept when
+// below a threshold and/or among the best fraction r of all local minima.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "mograph/alignment.hpp"
+#include "mograph/distance_grid.hpp"
+#include "mograph/motion.hpp"
+#include "mograph/progress.hpp"
+
+namespace mograph {
+
+// A transition from node (clip_a, frame_a) to node (clip_b, frame_b): the grid entry
+// D(clip_a, frame_a, clip_b, frame_b), i.e. clip a's frames [frame_a, frame_a + k - 1] against
+// clip b's frames [frame_b - k + 1, frame_b] (distance_grid.hpp).
+struct Transition {
+    int clip_a = 0, frame_a = 0, clip_b = 0, frame_b = 0;
+    double distance = 0;  // local_minima: the grid's value; selected: recomputed in double (reference)
+    PlanarTransform align;  // maps clip b's window onto clip a's (Eq.1); set for `selected` only
+};
+
+struct TransitionOptions {
+    int window = 10;         // k frames
+    double ratio = 0.2;      // keep the best fraction of the local minima, in (0, 1]
+    double threshold = 0;    // keep only local minima with distance < threshold; 0 = no threshold
+    int min_gap = 0;         // same-clip pairs whose windows start closer than this are trivial; 0 = window
+    int tile = 256;          // grid tile edge (memory O(N * tile)); does not change the result
+    int threads = 0;         // grid workers (0 = hardware); does not change the result
+};
+
+struct TransitionSearch {
+    std::vector<Transition> local_minima;  // every non-trivial local minimum (below the threshold, if any)
+    std::vector<Transition> selected;      // the best ceil(ratio * count) of them
+    int64_t pairs = 0;                     // grid entries visited
+    double seconds = 0;
+    GridStats grid;
+};
+
+// Local minimum: an entry smaller than each of its (up to) 8 neighbours inside the same clip-pair
+// grid, in the total order (distance, frame_a, frame_b) — so on a plateau of equal values only
+// the entry with the smallest indices counts. Entries on the grid's border compare with the
+// neighbours they have. Trivial same-clip pairs (windows starting fewer than min_gap frames
+// apart) are never transitions, but they still count as neighbours.
+// Selection: threshold first (if > 0), then the ceil(ratio * n) smallest by (distance, clip_a,
+// frame_a, clip_b, frame_b). Both lists are sorted by (clip_a, frame_a, clip_b, frame_b).
+// Throws InputError on bad clips (check_clips) or options; finding no local minimum below the
+// threshold is not an error: the lists are empty.
+TransitionSearch find_transitions(const std::vector<PointClouds>& clips, const TransitionOptions& options,
+                                  const Progress& progress = {});
+
+// The local-minimum rule on one tile with a halo of at least 1 (exposed for tests): appends the
+// core entries that are local minima and not trivial.
+void tile_local_minima(const GridTile& tile, int grid_rows_a, int grid_cols_b, int window, int min_gap,
+                       std::vector<Transition>& out);
+
+}  // namespace mograph
