@@ -381,6 +381,8 @@ TEST(Markers, NoPelvisUsesCentroidOfAllMarkers) {
     EXPECT_NEAR((mo.root_position[0] - Vec3(1, 2, 3)).norm(), 0, 1e-15);
     EXPECT_NEAR(yaw_of(mo.rot(0, 0)), 0, 1e-15);
     EXPECT_THROW(markers_to_motion(MarkerMotion{}), InputError);
+    mm.position[1].x() = std::nan("");
+    EXPECT_THROW(markers_to_motion(mm), InputError);
 }
 
 // ---- real CMU files (../shared/mocap/SOURCES.md section 4) ------------------------------------------

@@ -297,7 +297,7 @@ MarkerMotion parse_c3d(std::string_view bytes, const std::string& name, const C3
 
     // Frames: the header's first..last, or POINT:FRAMES when the header has none (or a float
     // FRAMES larger than the 16-bit header can hold).
-    double frames_d = h_last >= h_first && h_first > 0 ? double(h_last - h_first + 1) : 0.0;
+    double frames_d = h_last >= h_first ? double(h_last - h_first + 1) : 0.0;
     off = 6;
     if (const Param* p = P.find("POINT", "FRAMES"); p && p->count > 0 && p->type != -1) {
         double pf = count_value(r, *p);

@@ -27,6 +27,10 @@ Motion markers_to_motion(const MarkerMotion& mm) {
     const int F = mm.frames(), M = mm.markers();
     if (F == 0 || M == 0) throw InputError("markers_to_motion: '" + mm.name + "' has no frames or no markers");
 
+    for (const Vec3& p : mm.position)
+        if (!p.allFinite())
+            throw InputError("markers_to_motion: '" + mm.name + "' has missing (NaN) samples; load it with gaps filled");
+
     Motion out;
     out.name = mm.name;
     out.format = mm.format;

@@ -8,7 +8,8 @@
 // its left hip at +X has yaw 0. Without a left and a right pelvis marker (or when their
 // horizontal separation vanishes) the yaw of the previous frame is kept (0 at the start).
 // Each marker's per-frame translation is R_root⁻¹ (marker − root), so forward kinematics gives
-// back the marker positions.
+// back the marker positions. Needs gap-filled data (C3dOptions::fill_gaps, the default): a NaN
+// sample is an InputError.
 #pragma once
 #include "mograph/motion.hpp"
 #include <string>
