@@ -427,6 +427,9 @@ TEST(C3dReal, CountsRateLabelsAndGaps) {
         if (r.gaps) {
             EXPECT_GT(m.gaps.size(), 0u);
             EXPECT_NEAR(filled, 0.024, 0.001);  // SOURCES.md: 2.4 % invalid samples
+            // 2773 samples with a negative residual, counted by a separate stdlib-Python reader
+            // while writing this test; they are RBAC at the end and RBAC-1 outside frames 120-127.
+            EXPECT_EQ(std::count(m.filled.begin(), m.filled.end(), 1), 2773);
         } else {
             EXPECT_EQ(m.gaps.size(), 0u);
             EXPECT_EQ(filled, 0.0);
