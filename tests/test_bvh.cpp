@@ -608,3 +608,25 @@ TEST(BvhMalformed, BadOptionsAreInputErrors) {
     EXPECT_NE(what.find("one.bvh:8:"), std::string::npos) << what;
     EXPECT_THROW(load_bvh(test::test_data("bvh/does_not_exist.bvh")), ParseError);
 }
+
+// A root with only position channels (no rotation) and a root with only rotations: both are
+// "3 channels", and the motion follows what CHANNELS says.
+TEST(BvhOrders, ThreeChannelRoots) {
+    const std::string tail = "  JOINT b\n  {\n    OFFSET 0 1 0\n    CHANNELS 3 Xrotation Yrotation Zrotation\n"
+                             "    End Site\n    {\n      OFFSET 0 1 0\n    }\n  }\n}\nMOTION\nFrames: 1\nFrame Time: 0.5\n";
+    BvhOptions opt;
+    opt.unit_scale = 1;
+    Motion p = parse_bvh("HIERARCHY\nROOT a\n{\n  OFFSET 1 0 0\n  CHANNELS 3 Zposition Xposition Yposition\n" + tail +
+                             "3 4 5 0 0 90\n", "pos.bvh", opt);
+    auto fp = forward_kinematics(p, 0);
+    expect_near(fp[0], {1 + 4, 5, 3}, 1e-12, "root = offset + (X 4, Y 5, Z 3)");
+    expect_near(fp[2], {1 + 4 - 1, 6, 3}, 1e-12, "b turned 90 degrees about z: (0,1,0) -> (-1,0,0)");
+    EXPECT_EQ(p.fps, 2.0);
+    Motion r = parse_bvh("HIERARCHY\nROOT a\n{\n  OFFSET 1 0 0\n  CHANNELS 3 Yrotation Xrotation Zrotation\n" + tail +
+                             "90 0 0 0 0 0\n", "rot.bvh", opt);
+    auto fr = forward_kinematics(r, 0);
+    expect_near(fr[0], {1, 0, 0}, 1e-12, "root stays at its offset");
+    expect_near(fr[1], {1, 1, 0}, 1e-12, "a turn about y leaves the vertical bone");
+    expect_same_fk(r, parse_bvh(write_bvh(r), "rot2.bvh", opt), 1e-9);
+    expect_same_fk(p, parse_bvh(write_bvh(p), "pos2.bvh", opt), 1e-9);
+}

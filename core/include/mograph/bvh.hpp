@@ -14,6 +14,9 @@
 
 namespace mograph {
 
+// With unit_scale = 0 the loader measures the rest pose (offsets only, all rotations zero): its
+// largest extent along x, y or z, which is the standing height for a standing or T-pose rest
+// pose whatever the up axis; frame 0 when the rest pose is flat (all offsets zero).
 struct BvhOptions {
     double unit_scale = 0;    // metres per file unit; 0 = detect from the skeleton's height
     bool drop_tpose = false;  // drop frame 0 (the cgspeed conversions prepend a T-pose)
@@ -31,6 +34,8 @@ Motion load_bvh(const std::string& path, const BvhOptions& = {});  // read_file 
 // (ASF, synthetic) get "Xposition Yposition Zposition Zrotation Xrotation Yrotation" on the root
 // and "Zrotation Xrotation Yrotation" elsewhere. Joints are written depth first, children in
 // index order, so a skeleton whose indices are already depth first reads back index for index.
+// BVH stores no End Site names: they read back as "<parent>_end". Throws InputError for a motion
+// without joints or frames, or whose joint 0 is not the only root.
 std::string write_bvh(const Motion& m);
 
 // Unit detection: metres per unit for a skeleton `height` file units tall, choosing among
