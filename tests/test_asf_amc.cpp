@@ -197,6 +197,8 @@ TEST(AsfAmc, CmuLengthUnitConvention) {
     o.fps = 60;
     Motion h = parse_amc(tiny_amc(), parse_asf(asf), "tiny.amc", o);
     EXPECT_EQ(h.fps, 60.0);
+    EXPECT_EQ(h.unit, "0.5 m per unit");
+    EXPECT_EQ(h.unit_scale, 0.5);
     expect_point(forward_kinematics(h, 1)[2], Vec3(0.5, 2, 1.5), "scale 0.5");
 }
 

@@ -486,13 +486,10 @@ Motion parse_amc(std::string_view text, const AsfSkeleton& asf, const std::strin
     m.format = "asf/amc";
     m.fps = opt.fps;
     m.unit_scale = scale;
-    if (opt.unit_scale > 0) {
-        m.unit = "x" + std::to_string(opt.unit_scale) + " m";
-    } else {
-        char buf[64];
-        std::snprintf(buf, sizeof buf, "inch/%g", asf.length_unit);
-        m.unit = buf;
-    }
+    char unit[64];
+    if (opt.unit_scale > 0) std::snprintf(unit, sizeof unit, "%g m per unit", opt.unit_scale);
+    else std::snprintf(unit, sizeof unit, "inch/%g", asf.length_unit);  // CMU: "inch/0.45"
+    m.unit = unit;
 
     // Skeleton: root, then each bone (with an end site after each leaf).
     const int B = int(asf.bones.size());
