@@ -89,6 +89,16 @@ foreach(src ${MOGRAPH_TEST_SOURCES})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 
+# ---- fuzz regressions: every fuzz target replays its saved crashes and the malformed corpora --
+file(GLOB MOGRAPH_FUZZ_TARGETS CONFIGURE_DEPENDS fuzz/fuzz_*.cpp)
+foreach(src ${MOGRAPH_FUZZ_TARGETS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(replay_${name} ${src} fuzz/replay_main.cpp)
+  target_link_libraries(replay_${name} PRIVATE mograph_core)
+  add_test(NAME replay_${name} COMMAND replay_${name} ${CMAKE_SOURCE_DIR}/fuzz/regressions/${name}
+           ${CMAKE_SOURCE_DIR}/tests/data/malformed)
+endforeach()
+
 # ---- benchmarks ------------------------------------------------------------------------------
 file(GLOB MOGRAPH_BENCH_SOURCES CONFIGURE_DEPENDS bench/bench_*.cpp)
 foreach(src ${MOGRAPH_BENCH_SOURCES})

@@ -157,6 +157,8 @@ struct Reader {
     }
     int integer(const json& v, const std::string& path) const {
         if (!v.is_number_integer()) fail(name, path, "expected an integer");
+        if (v.is_number_unsigned() && v.get<uint64_t>() > uint64_t(std::numeric_limits<int>::max()))
+            fail(name, path, "integer out of range");
         auto i = v.get<int64_t>();
         if (i < std::numeric_limits<int>::min() || i > std::numeric_limits<int>::max())
             fail(name, path, "integer out of range");
@@ -227,6 +229,8 @@ MotionGraph graph_from_json(std::string_view text, const std::string& name) {
         root = json::parse(text.begin(), text.end());
     } catch (const json::parse_error& e) {
         throw ParseError(name, 0, long(e.byte), std::string("not valid JSON: ") + e.what());
+    } catch (const json::exception& e) {  // e.g. out_of_range 406: a number too large (found by fuzzing)
+        throw ParseError(name, 0, std::string("not valid JSON: ") + e.what());
     }
     Reader r{name};
     if (!root.is_object()) fail(name, "(top level)", "expected a JSON object");

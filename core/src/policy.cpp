@@ -143,6 +143,8 @@ Policy policy_from_text(std::string_view text, const std::string& file) {
         j = nlohmann::json::parse(text.begin(), text.end());
     } catch (const nlohmann::json::parse_error& e) {
         throw ParseError(file, 0, long(e.byte), std::string("not valid JSON: ") + e.what());
+    } catch (const nlohmann::json::exception& e) {  // e.g. out_of_range 406: a number too large (found by fuzzing)
+        throw ParseError(file, 0, std::string("not valid JSON: ") + e.what());
     }
     return policy_from_json(j, file);
 }
