@@ -1,0 +1,116 @@
+// mograph graph build FILES... -o graph.json : clips -> motion graph (Kovar 2002, seed §2).
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "commands.hpp"
+#include "mograph/error.hpp"
+#include "mograph/file_io.hpp"
+#include "mograph/graph_build.hpp"
+#include "mograph/graph_io.hpp"
+#include "mograph/motion_io.hpp"
+#include "mograph/point_clouds.hpp"
+#include "mograph/kinematics.hpp"
+#include "mograph/synthetic.hpp"
+
+namespace mograph::cli {
+namespace {
+
+struct InputArgs {
+    std::vector<std::string> files;
+    bool walker = false;
+    double walker_seconds = 20.0;
+    bool drop_tpose = false;
+    double unit = 0;
+    double amc_fps = 120;
+
+    void add(CLI::App* cmd) {
+        cmd->add_option("files", files, "BVH, C3D, or an ASF followed by its AMC files (none: the built-in walker)");
+        cmd->add_flag("--walker", walker, "use the built-in walker (also the default without files)");
+        cmd->add_option("--walker-seconds", walker_seconds, "length of the built-in walker clip");
+        cmd->add_flag("--drop-tpose", drop_tpose, "drop the first BVH frame (the T-pose of the cgspeed conversions)");
+        cmd->add_option("--unit", unit, "metres per BVH unit (default: detected from the skeleton's height)");
+        cmd->add_option("--amc-fps", amc_fps, "frame rate of AMC files (they store none; CMU: 120)");
+    }
+    std::vector<Motion> load() const {
+        std::vector<Motion> clips;
+        if (walker || files.empty()) {
+            WalkerOptions o;
+            o.seconds = walker_seconds;
+            clips.push_back(make_walker(o));
+        }
+        if (!files.empty()) {
+            LoadOptions opt;
+            opt.drop_tpose = drop_tpose;
+            opt.bvh_unit_scale = unit;
+            opt.amc_fps = amc_fps;
+            for (auto& m : load_motions(files, opt)) clips.push_back(std::move(m));
+        }
+        return clips;
+    }
+};
+
+struct GraphArgs {
+    GraphParams params;
+    void add(CLI::App* cmd) {
+        cmd->add_option("--window", params.window_seconds, "Kovar window in seconds (default 1/3)");
+        cmd->add_option("--ratio", params.ratio, "keep this fraction of the local minima (paper: 0.2, 0.25, 0.5)");
+        cmd->add_option("--threshold", params.threshold, "keep only local minima below this Eq.1 distance (0 = none)");
+        cmd->add_option("--blend", params.blend_seconds, "transition length in seconds (default: the window)");
+        cmd->add_option("--fps", params.fps, "resample every clip to this rate first (default 30)");
+        cmd->add_option("--min-gap", params.min_clip_gap_frames, "same-clip pairs closer than this many frames are trivial (default: the window)");
+    }
+};
+
+void run_build(const InputArgs& in, const GraphArgs& ga, const std::string& out) {
+    const std::string ext = out.size() >= 4 ? out.substr(out.size() - 4) : "";
+    const bool binary = ext == ".bin";
+    if (!binary && (out.size() < 5 || out.substr(out.size() - 5) != ".json"))
+        throw InputError("-o " + out + ": the graph file must end in .json or .bin");
+    double t0 = now_seconds();
+    std::vector<Motion> clips = in.load();
+    const double load_s = now_seconds() - t0;
+    int source_frames = 0;
+    for (auto& m : clips) source_frames += m.frames();
+    std::printf("loaded %zu clip(s), %d frames, in %.2f s\n", clips.size(), source_frames, load_s);
+
+    ProgressBar bar;
+    GraphBuildReport r;
+    MotionGraph g = build_motion_graph(clips, ga.params, std::ref(bar), &r);
+    bar.done();
+    std::printf("resampled to %g fps: %d frames; window %d frames, blend %d frames\n", ga.params.fps, r.frames,
+                r.window_frames, r.blend_frames);
+    std::printf("grid: %lld window pairs, %d local minima, %d selected (ratio %g%s)\n", (long long)r.pairs,
+                r.local_minima, r.selected, ga.params.ratio,
+                ga.params.threshold > 0 ? (", threshold " + std::to_string(ga.params.threshold)).c_str() : "");
+    if (!r.message.empty()) throw InputError("empty graph: " + r.message);
+    std::printf("before SCC: %6d nodes %6d edges (%d transitions)\n", r.nodes_before, r.edges_before,
+                r.transition_edges_before);
+    std::printf("after SCC:  %6d nodes %6d edges (%d transitions), %d of %d frames kept (%.1f %%)\n", r.nodes_after,
+                r.edges_after, r.transition_edges_after, r.frames_kept, r.frames, 100 * r.frames_kept_share);
+    std::printf("time:");
+    for (auto& [stage, s] : r.stage_seconds) std::printf(" %s %.2f s,", stage.c_str(), s);
+    std::printf(" load %.2f s\n", load_s);
+    const std::string bytes = binary ? graph_to_binary(g) : graph_to_json(g);
+    write_file_atomic(out, bytes);
+    std::printf("wrote %s (%zu bytes, format version %d)\n", out.c_str(), bytes.size(), MotionGraph::kFormatVersion);
+}
+
+void setup_graph(CLI::App& app) {
+    auto* graph = app.add_subcommand("graph", "Build motion graphs and draw their distance grids");
+    graph->require_subcommand(1);
+
+    auto* build = graph->add_subcommand("build", "Clips -> motion graph (nodes, edges, SCC pruning), written as JSON or binary");
+    auto bin = std::make_shared<InputArgs>();
+    auto bga = std::make_shared<GraphArgs>();
+    auto bout = std::make_shared<std::string>("graph.json");
+    bin->add(build);
+    bga->add(build);
+    build->add_option("-o,--output", *bout, "graph file: .json or .bin");
+    build->callback([=] { run_build(*bin, *bga, *bout); });
+
+}
+
+}  // namespace
+MOGRAPH_COMMAND("graph", setup_graph);
+}  // namespace mograph::cli
