@@ -170,6 +170,14 @@ void App::post_graph(const httplib::Request& req, httplib::Response& res) {
                 job.progress("storing", 0.5);
                 std::this_thread::sleep_for(std::chrono::milliseconds(opt_.debug_build_delay_ms));
             }
+            if (files[i].suffix == "json") {  // the summary names itself and its parts
+                json s = json::parse(files[i].bytes);
+                s["id"] = id;
+                std::string base = "/api/graphs/" + id;
+                s["urls"] = {{"summary", base}, {"grid", base + "/grid.png"}, {"motion", base + "/motion?clip=0"},
+                             {"graph", base + "/graph"}, {"policies", base + "/policies"}};
+                files[i].bytes = s.dump();
+            }
             store_.write("graphs", id + "." + files[i].suffix, files[i].bytes);
         }
     });
@@ -187,6 +195,21 @@ std::string App::graph_summary(const std::string& id) {
     if (summary_cache_.size() > 256) summary_cache_.clear();  // bounded; rereading is cheap
     summary_cache_[id] = *s;
     return *s;
+}
+
+std::shared_ptr<const MotionGraph> App::loaded_graph(const std::string& id) {
+    {
+        std::lock_guard<std::mutex> lock(cache_mutex_);
+        for (const auto& [gid, g] : graph_cache_)
+            if (gid == id) return g;
+    }
+    auto bytes = store_.read("graphs", id + ".graph");
+    if (!bytes) throw NotFound("graph " + id + " is not stored");
+    auto g = load_graph_file(*bytes);
+    std::lock_guard<std::mutex> lock(cache_mutex_);
+    graph_cache_.emplace_front(id, g);
+    if (graph_cache_.size() > 4) graph_cache_.pop_back();  // decoded graphs hold every clip: keep few
+    return g;
 }
 
 // Immutable content-addressed bytes: cache forever, revalidate by id.
@@ -222,12 +245,10 @@ void App::get_graph(const httplib::Request& req, httplib::Response& res, const s
     std::string name, type;
     if (part == "grid.png") {
         name = id + ".png", type = "image/png";
-    } else if (part == "graph") {
-        name = id + ".graph.json", type = kJson;
-    } else if (part == "view") {
-        name = id + ".view.json", type = kJson;
+    } else if (part == "graph") {  // the whole graph, clips included (graph_io binary)
+        name = id + ".graph", type = "application/octet-stream";
     } else {  // motion
-        int clips = json::parse(summary).value("clips", 0);
+        int clips = json::parse(summary).value("clip_count", 0);
         std::string c = req.has_param("clip") ? req.get_param_value("clip") : "0";
         if (c.empty() || c.size() > 6 || c.find_first_not_of("0123456789") != std::string::npos || std::stoi(c) >= clips)
             throw InputError("clip must be a number from 0 to " + std::to_string(clips - 1));
@@ -236,6 +257,8 @@ void App::get_graph(const httplib::Request& req, httplib::Response& res, const s
     }
     if (not_modified(req, res, etag)) return;
     auto bytes = store_.read("graphs", name);
+    if (!bytes && part == "grid.png" && !kHasGridImage)
+        throw NotFound("this server build cannot draw distance-grid images yet");
     if (!bytes) throw NotFound("graph " + id + " has no " + part);
     res.status = 200;
     res.set_content(std::move(*bytes), type.c_str());
@@ -303,9 +326,7 @@ void App::get_rollout(const httplib::Request& req, httplib::Response& res) {
     std::string format = req.has_param("format") ? req.get_param_value("format") : "json";
     if (format != "json" && format != "frames") throw InputError("format must be json or frames");
     std::string graph = json::parse(*p).at("graph").get<std::string>();
-    auto g = store_.read("graphs", graph + ".graph");
-    if (!g) throw NotFound("the graph of policy " + id + " is gone");
-    std::string out = rollout_policy(*g, *p, schedule, seed, format == "frames");
+    std::string out = rollout_policy(*loaded_graph(graph), *p, schedule, seed, format == "frames");
     res.status = 200;
     res.set_content(std::move(out), format == "frames" ? "application/octet-stream" : kJson);
 }
@@ -328,7 +349,7 @@ void App::install(httplib::Server& srv) {
     srv.Post("/api/motions", guarded([this](const httplib::Request& q, httplib::Response& r) { post_motion(q, r); }));
     srv.Post("/api/graphs", guarded([this](const httplib::Request& q, httplib::Response& r) { post_graph(q, r); }));
     srv.Get("/api/graphs/" + hex, guarded([this](const httplib::Request& q, httplib::Response& r) { get_graph(q, r, ""); }));
-    for (std::string part : {"grid.png", "motion", "graph", "view"}) {
+    for (std::string part : {"grid.png", "motion", "graph"}) {
         std::string pattern = "/api/graphs/" + hex + "/" + (part == "grid.png" ? std::string("grid\\.png") : part);
         srv.Get(pattern, guarded([this, part](const httplib::Request& q, httplib::Response& r) { get_graph(q, r, part); }));
     }

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <list>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -15,6 +16,7 @@
 
 #include "datasets.hpp"
 #include "jobs.hpp"
+#include "mograph/motion_graph.hpp"
 #include "store.hpp"
 
 namespace httplib { class Server; struct Request; struct Response; }
@@ -62,6 +64,7 @@ private:
     void answer_job(httplib::Response& res, const std::string& id, const std::string& kind,
                     const std::string& url, bool stored, std::function<void(Job&)> work);
     std::string graph_summary(const std::string& id);  // "" when the graph is not stored
+    std::shared_ptr<const MotionGraph> loaded_graph(const std::string& id);  // throws NotFound
 
     ServerOptions opt_;
     Store store_;
@@ -70,6 +73,7 @@ private:
     std::chrono::steady_clock::time_point started_;
     std::mutex cache_mutex_;
     std::map<std::string, std::string> summary_cache_;  // graph id -> summary JSON (small)
+    std::list<std::pair<std::string, std::shared_ptr<const MotionGraph>>> graph_cache_;  // newest first
     JobPool jobs_;  // last: its workers stop before the rest goes away
 };
 

@@ -3,7 +3,10 @@
 #include <set>
 
 #include "mograph/environment.hpp"
+#include "mograph/graph_build.hpp"
 #include "mograph/graph_io.hpp"
+#include "mograph/motion_io.hpp"
+#include "mograph/synthetic.hpp"
 #include "mograph/rollout.hpp"
 #include "mograph/session.hpp"
 #include "mograph/error.hpp"
@@ -159,7 +162,11 @@ std::string train_policy_file(const std::string& graph_bytes, const json& spec, 
     return out.dump();
 }
 
-std::string rollout_policy(const std::string& graph_bytes, const std::string& policy_bytes,
+std::shared_ptr<const MotionGraph> load_graph_file(const std::string& graph_bytes) {
+    return std::make_shared<const MotionGraph>(graph_from_binary(graph_bytes, "graph"));
+}
+
+std::string rollout_policy(const MotionGraph& g, const std::string& policy_bytes,
                            const std::string& schedule, uint64_t seed, bool frames) {
     json stored = json::parse(policy_bytes);
     Policy policy = policy_from_json(stored.at("policy"), "policy");
@@ -169,7 +176,6 @@ std::string rollout_policy(const std::string& graph_bytes, const std::string& po
         throw InputError("a rollout is limited to 100000 steps");
     if (replay.segments[0].unit == SegmentUnit::Seconds && replay.total() > 3600)
         throw InputError("a rollout is limited to 3600 seconds");
-    MotionGraph g = graph_from_binary(graph_bytes, "graph");
     Environment env = make_env(g, policy.mode, policy.bins);
     RolloutOptions ro;
     ro.seed = seed;
@@ -188,9 +194,66 @@ std::string rollout_policy(const std::string& graph_bytes, const std::string& po
 }
 
 // ---- graph building ------------------------------------------------------------------------------
-// TEMPORARY until graph_build.hpp lands in core: refuse clearly.
-std::vector<StoredFile> build_graph_files(const std::vector<DatasetInput>&, const json&, const Progress&) {
-    throw InputError("graph building is not available in this build yet");
+
+static json report_json(const GraphBuildReport& r) {
+    json stages = json::object();
+    for (const auto& [name, s] : r.stage_seconds) stages[name] = s;
+    return {{"clips", r.clips}, {"frames", r.frames}, {"window_frames", r.window_frames},
+            {"blend_frames", r.blend_frames}, {"pairs", r.pairs}, {"local_minima", r.local_minima},
+            {"selected", r.selected}, {"transitions_skipped", r.transitions_skipped},
+            {"nodes_before", r.nodes_before}, {"edges_before", r.edges_before},
+            {"transition_edges_before", r.transition_edges_before}, {"nodes_after", r.nodes_after},
+            {"edges_after", r.edges_after}, {"transition_edges_after", r.transition_edges_after},
+            {"frames_kept", r.frames_kept}, {"frames_kept_share", r.frames_kept_share},
+            {"stage_seconds", stages}, {"message", r.message}};
+}
+
+std::vector<StoredFile> build_graph_files(const std::vector<DatasetInput>& datasets, const json& params,
+                                          const Progress& progress) {
+    LoadOptions lo;
+    lo.drop_tpose = params.at("drop_tpose").get<bool>();
+    lo.bvh_unit_scale = params.at("bvh_unit_scale").get<double>();
+    lo.amc_fps = params.at("amc_fps").get<double>();
+    std::vector<Motion> clips;
+    for (const auto& d : datasets) {
+        if (d.walker) {
+            clips.push_back(make_walker());
+            continue;
+        }
+        for (auto& m : load_motions_from_bytes(d.files, lo)) clips.push_back(std::move(m));
+    }
+    if (clips.empty()) throw InputError("the datasets hold no motion");
+    if (progress) progress("load", 1.0);
+    GraphParams gp;
+    gp.fps = params.at("fps").get<double>();
+    gp.window_seconds = params.at("window").get<double>();
+    gp.blend_seconds = params.at("blend").get<double>();
+    gp.ratio = params.at("ratio").get<double>();
+    gp.threshold = params.at("threshold").get<double>();
+    gp.min_clip_gap_frames = params.at("min_clip_gap_frames").get<int>();
+    GraphBuildReport report;
+    MotionGraph g = build_motion_graph(clips, gp, progress, &report);
+    if (g.node_count() == 0 || g.edge_count() == 0)
+        throw InputError("no motion graph: " + (report.message.empty() ? std::string("no transitions survived") : report.message));
+
+    std::vector<StoredFile> files;
+    for (size_t i = 0; i < g.clips.size(); ++i)  // what the 3D view plays (session.hpp's layout)
+        files.push_back({"clip" + std::to_string(i) + ".mgvf", encode_viewer_frames(g.clips[i])});
+    files.push_back({"graph", graph_to_binary(g)});
+    json summary = graph_summary_json(g);
+    int transitions = 0;
+    for (const auto& e : g.edges) transitions += e.kind == EdgeKind::Transition;
+    summary["node_count"] = g.node_count();
+    summary["edge_count"] = g.edge_count();
+    summary["transition_count"] = transitions;
+    summary["clip_count"] = int(g.clips.size());
+    summary["report"] = report_json(report);
+    summary["request_params"] = params;
+    json ids = json::array();
+    for (const auto& d : datasets) ids.push_back(d.id);
+    summary["datasets"] = ids;
+    files.push_back({"json", summary.dump()});  // last: the commit marker
+    return files;
 }
 
 }  // namespace mograph::server

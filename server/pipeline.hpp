@@ -3,15 +3,21 @@
 // server/ is HTTP, storage and jobs.
 #pragma once
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "datasets.hpp"
+#include "mograph/motion_graph.hpp"
 #include "mograph/progress.hpp"
 
 namespace mograph::server {
+
+// The distance-grid image (GET /api/graphs/{id}/grid.png) needs core's grid_image.hpp, which
+// has not landed yet: until then graphs are stored without it and grid.png answers 404.
+constexpr bool kHasGridImage = false;
 
 // Bumped when the stored files of a graph or policy change meaning; part of every content id.
 constexpr int kArtifactVersion = 1;
@@ -37,9 +43,12 @@ std::vector<StoredFile> build_graph_files(const std::vector<DatasetInput>& datas
 std::string train_policy_file(const std::string& graph_bytes, const nlohmann::json& spec,
                               const Progress& progress);
 
+// A stored graph file, decoded (and validated) by the core reader.
+std::shared_ptr<const MotionGraph> load_graph_file(const std::string& graph_bytes);
+
 // Greedy rollout of a stored policy under a replay schedule ("50:+x,50:+z"). JSON unless
 // `frames`, then the viewer-frame binary (session.hpp encode_viewer_frames).
-std::string rollout_policy(const std::string& graph_bytes, const std::string& policy_bytes,
+std::string rollout_policy(const MotionGraph& graph, const std::string& policy_bytes,
                            const std::string& schedule, uint64_t seed, bool frames);
 
 }  // namespace mograph::server

@@ -313,3 +313,24 @@ TEST(ServerDatasets, RealMocapFolderListsEveryFile) {
     EXPECT_EQ(groups, 1);
     EXPECT_EQ(int(amcs), want_amc);
 }
+
+TEST(ServerDatasets, AGraphOverABrokenDataFileFailsItsJobAndAnswers422) {
+    TempDir tmp;
+    write_text(tmp.path / "data/bad.bvh", "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 3 Xposition\n");
+    mograph::server::ServerOptions o;
+    o.data_dir = (tmp.path / "data").string();
+    o.store_dir = (tmp.path / "store").string();
+    LocalServer s(o);
+    auto c = s.client();
+    auto r = c.Post("/api/graphs", R"({"datasets": ["data:bad.bvh"]})", "application/json");
+    ASSERT_EQ(r->status, 202) << r->body;
+    std::string id = json::parse(r->body)["id"];
+    json st = wait_job(c, id);
+    EXPECT_EQ(st["state"], "failed");
+    std::string err = st.value("error", "");
+    EXPECT_EQ(err.rfind("bad.bvh:", 0), 0u) << err;  // the loader's message: file and line
+    auto g = c.Get(("/api/graphs/" + id).c_str());
+    EXPECT_EQ(g->status, 422);
+    EXPECT_EQ(json::parse(g->body)["error"].get<std::string>().find("bad.bvh:") != std::string::npos, true);
+    EXPECT_EQ(body_json(c.Get("/api/health"))["jobs"]["failed"], 1);
+}

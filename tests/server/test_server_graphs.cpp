@@ -1,0 +1,181 @@
+// Graph and policy endpoints over real HTTP with the built-in walker: build (202 -> job ->
+// done), summary, grid image, viewer frames, whole graph; content ids; policies, rollouts.
+#include "server_test_support.hpp"
+
+#include "mograph/bvh.hpp"
+#include "mograph/graph_io.hpp"
+#include "mograph/policy.hpp"
+#include "mograph/session.hpp"
+#include "mograph/synthetic.hpp"
+#include "pipeline.hpp"
+
+using nlohmann::json;
+using namespace mograph::test;
+
+namespace {
+
+struct Graphs : ::testing::Test {
+    static inline TempDir* tmp = nullptr;
+    static inline LocalServer* server = nullptr;
+    static inline std::string graph_id;
+    static void SetUpTestSuite() {
+        tmp = new TempDir;
+        mograph::server::ServerOptions o;
+        o.store_dir = (tmp->path / "store").string();
+        server = new LocalServer(o);
+        auto c = server->client();
+        auto r = c.Post("/api/graphs", R"({"datasets": ["walker"]})", "application/json");
+        ASSERT_TRUE(r);
+        ASSERT_EQ(r->status, 202) << r->body;
+        json j = json::parse(r->body);
+        graph_id = j["id"];
+        EXPECT_EQ(j["status_url"], "/api/jobs/" + graph_id);
+        EXPECT_EQ(r->get_header_value("Location"), "/api/jobs/" + graph_id);
+        json st = wait_job(c, graph_id);
+        ASSERT_EQ(st["state"], "done") << st.dump();
+        EXPECT_EQ(st["result"], "/api/graphs/" + graph_id);
+    }
+    static void TearDownTestSuite() {
+        delete server;
+        delete tmp;
+    }
+};
+
+}  // namespace
+
+TEST_F(Graphs, SummaryMatchesTheStoredGraph) {
+    auto c = server->client();
+    auto r = c.Get(("/api/graphs/" + graph_id).c_str());
+    ASSERT_EQ(r->status, 200);
+    EXPECT_EQ(r->get_header_value("Cache-Control"), "public, max-age=31536000, immutable");
+    json s = json::parse(r->body);
+    EXPECT_EQ(s["id"], graph_id);
+    EXPECT_EQ(s["datasets"], json({"walker"}));
+    // Independent check: the whole graph, decoded by the core reader, has these counts.
+    auto g = c.Get(("/api/graphs/" + graph_id + "/graph").c_str());
+    ASSERT_EQ(g->status, 200);
+    mograph::MotionGraph mg = mograph::graph_from_binary(g->body, "served");
+    EXPECT_GT(mg.node_count(), 0);
+    EXPECT_EQ(s["node_count"], mg.node_count());
+    EXPECT_EQ(s["edge_count"], mg.edge_count());
+    EXPECT_EQ(s["nodes"].size(), size_t(mg.node_count()));
+    EXPECT_EQ(s["clip_count"], 1);
+    EXPECT_EQ(mg.clips.size(), 1u);
+    // ETag revalidation.
+    auto again = c.Get(("/api/graphs/" + graph_id).c_str(), {{"If-None-Match", r->get_header_value("ETag")}});
+    EXPECT_EQ(again->status, 304);
+}
+
+TEST_F(Graphs, IdenticalRequestsGetTheSameIdAndNeverRebuild) {
+    auto c = server->client();
+    for (const char* body : {R"({"datasets": ["walker"]})", R"({"datasets": ["walker"], "params": {}})",
+                             R"({"params": {"ratio": 0.2, "fps": 30.0}, "datasets": ["walker"]})"}) {
+        auto r = c.Post("/api/graphs", body, "application/json");
+        ASSERT_EQ(r->status, 200) << body << r->body;
+        EXPECT_EQ(json::parse(r->body)["id"], graph_id) << body;
+        EXPECT_EQ(json::parse(r->body)["state"], "done");
+    }
+    EXPECT_EQ(body_json(c.Get("/api/health"))["graph_builds"], 1);
+}
+
+TEST_F(Graphs, GridImageIsAPng) {
+    auto c = server->client();
+    if (!mograph::server::kHasGridImage) {
+        auto r = c.Get(("/api/graphs/" + graph_id + "/grid.png").c_str());
+        EXPECT_EQ(r->status, 404);
+        GTEST_SKIP() << "core has no grid_image.hpp yet: grid.png answers 404";
+    }
+    auto r = c.Get(("/api/graphs/" + graph_id + "/grid.png").c_str());
+    ASSERT_EQ(r->status, 200) << r->body;
+    EXPECT_EQ(r->get_header_value("Content-Type"), "image/png");
+    ASSERT_GT(r->body.size(), 24u);
+    EXPECT_EQ(r->body.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+}
+
+TEST_F(Graphs, MotionIsTheViewerFrameLayoutOfTheGraphClip) {
+    auto c = server->client();
+    auto r = c.Get(("/api/graphs/" + graph_id + "/motion").c_str());
+    ASSERT_EQ(r->status, 200) << r->body;
+    EXPECT_EQ(r->body.substr(0, 4), "MGVF");
+    mograph::ViewerFrames v = mograph::decode_viewer_frames(r->body);
+    // The walker (20 s at 30 fps, both ends = 601 frames, 26 joints) resampled to the graph's 30 fps.
+    mograph::Motion w = mograph::make_walker();
+    EXPECT_EQ(v.frames, w.frames());
+    EXPECT_EQ(v.joints, w.joints());
+    EXPECT_EQ(r->body, mograph::encode_viewer_frames(w));
+    EXPECT_EQ(c.Get(("/api/graphs/" + graph_id + "/motion?clip=0").c_str())->body, r->body);
+    EXPECT_EQ(c.Get(("/api/graphs/" + graph_id + "/motion?clip=1").c_str())->status, 400);
+    EXPECT_EQ(c.Get(("/api/graphs/" + graph_id + "/motion?clip=x").c_str())->status, 400);
+}
+
+TEST_F(Graphs, PolicyTrainsOnceAndRollsOut) {
+    auto c = server->client();
+    const std::string body = R"({"schedule": "300:+x,300:+z", "mode": "paper", "seed": 3, "params": {"max_steps": 30}})";
+    std::string path = "/api/graphs/" + graph_id + "/policies";
+    auto r = c.Post(path.c_str(), body, "application/json");
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->status, 202) << r->body;
+    std::string pid = json::parse(r->body)["id"];
+    ASSERT_EQ(wait_job(c, pid)["state"], "done");
+    auto p = c.Get(("/api/policies/" + pid).c_str());
+    ASSERT_EQ(p->status, 200);
+    json pj = json::parse(p->body);
+    EXPECT_EQ(pj["id"], pid);
+    EXPECT_EQ(pj["graph"], graph_id);
+    EXPECT_EQ(pj["learning_curve"].size(), 600u);  // one return per episode
+    EXPECT_EQ(pj["episodes"], 600);
+    mograph::Policy pol = mograph::policy_from_json(pj["policy"]);
+    EXPECT_EQ(pj["q_hash"], mograph::q_table_hash(pol));  // the hash is of the table served
+    ASSERT_EQ(pj["greedy"].size(), 2u);                   // two directions
+    EXPECT_EQ(pj["greedy"][0].size(), size_t(pol.nodes));
+    // Same request (schedule spelled differently) -> same id, no second training.
+    auto again = c.Post(path.c_str(), R"({"schedule": "300:x,300:+z", "seed": 3, "params": {"max_steps": 30}})", "application/json");
+    EXPECT_EQ(again->status, 200);
+    EXPECT_EQ(json::parse(again->body)["id"], pid);
+    // Training is deterministic: a different seed is a different policy (id).
+    auto other = c.Post(path.c_str(), R"({"schedule": "300:+x,300:+z", "seed": 4, "params": {"max_steps": 30}})", "application/json");
+    EXPECT_NE(json::parse(other->body)["id"], pid);
+
+    auto ro = c.Get(("/api/policies/" + pid + "/rollout?schedule=20:%2Bx,20:%2Bz").c_str());
+    ASSERT_EQ(ro->status, 200) << ro->body;
+    json rj = json::parse(ro->body);
+    EXPECT_EQ(rj["edges"].size(), 40u);
+    EXPECT_EQ(rj["segments"].size(), 2u);
+    auto frames = c.Get(("/api/policies/" + pid + "/rollout?schedule=20:%2Bx&format=frames").c_str());
+    ASSERT_EQ(frames->status, 200);
+    EXPECT_GT(mograph::decode_viewer_frames(frames->body).frames, 20);
+    // Bad rollouts.
+    EXPECT_EQ(c.Get(("/api/policies/" + pid + "/rollout").c_str())->status, 400);
+    EXPECT_EQ(c.Get(("/api/policies/" + pid + "/rollout?schedule=20:%2Bq").c_str())->status, 400);
+    EXPECT_EQ(c.Get(("/api/policies/" + pid + "/rollout?schedule=20:-x").c_str())->status, 400);  // not trained on -x
+}
+
+TEST_F(Graphs, BadPolicyRequestsAre400) {
+    auto c = server->client();
+    std::string path = "/api/graphs/" + graph_id + "/policies";
+    for (const char* body : {"{", R"({"schedule": 5})", R"({"schedule": "10:+q"})", R"({"mode": "sideways"})",
+                             R"({"params": {"gamma": 1.5}})", R"({"params": {"gamma": "x"}})", R"({"seed": -1})",
+                             R"({"params": {"episodes": 0.5}})", R"({"unknown": 1})"}) {
+        auto r = c.Post(path.c_str(), body, "application/json");
+        ASSERT_TRUE(r);
+        EXPECT_EQ(r->status, 400) << body << " -> " << r->body;
+        EXPECT_TRUE(json::parse(r->body, nullptr, false).contains("error")) << body;
+    }
+}
+
+TEST_F(Graphs, UploadedBvhBuildsItsOwnGraph) {
+    auto c = server->client();
+    mograph::WalkerOptions wo;
+    wo.seconds = 8;
+    wo.seed = 5;
+    auto up = c.Post("/api/motions?name=w.bvh", mograph::write_bvh(mograph::make_walker(wo)), "application/octet-stream");
+    ASSERT_EQ(up->status, 201) << up->body;
+    std::string ds = json::parse(up->body)["id"];
+    auto r = c.Post("/api/graphs", json({{"datasets", {ds}}}).dump(), "application/json");
+    ASSERT_EQ(r->status, 202) << r->body;
+    std::string id = json::parse(r->body)["id"];
+    EXPECT_NE(id, graph_id);
+    json st = wait_job(c, id);
+    ASSERT_EQ(st["state"], "done") << st.dump();
+    EXPECT_EQ(body_json(c.Get(("/api/graphs/" + id).c_str()))["datasets"], json({ds}));
+}
