@@ -43,9 +43,9 @@ struct ClipFeatures {
     RowMat xz;                    // frames x 2P: sqrt(w) x~ | sqrt(w) z~   (centred on the frame's centroid)
     RowMat zmx;                   // frames x 2P: sqrt(w) z~ | -sqrt(w) x~  (so xz_u . zmx_v = H(u, v))
     RowMat y;                     // frames x P:  sqrt(w) (y - mu_p)
-    std::vector<double> cx, cz;   // frame centroids on the ground
+    std::vector<double> cx, cz;   // frame centroids on the ground, times sqrt(w1)
     std::vector<double> s;        // per window start: centred squared norm of the window (SA)
-    std::vector<double> mx, mz;   // per window start: mean of the frame centroids
+    std::vector<double> mx, mz;   // per window start: mean of the frame centroids, times sqrt(k w1)
 };
 
 struct Features {
@@ -128,9 +128,15 @@ Features make_features(const std::vector<PointClouds>& clips, int k) {
                 const double dx = cf.cx[i + m] - mx, dz = cf.cz[i + m] - mz;
                 spread += dx * dx + dz * dz;
             }
-            cf.mx[i] = mx;
-            cf.mz[i] = mz;
             cf.s[i] = s + F.w1 * spread;
+            // scaled so that mA . mB below is k * w1 * (mean centroid A) . (mean centroid B)
+            cf.mx[i] = mx * std::sqrt(k * F.w1);
+            cf.mz[i] = mz * std::sqrt(k * F.w1);
+        }
+        // scaled so that the running sums give w1 * sum_m c_u . c_v directly
+        for (int f = 0; f < c.frames; ++f) {
+            cf.cx[f] *= std::sqrt(F.w1);
+            cf.cz[f] *= std::sqrt(F.w1);
         }
         F.clips.push_back(std::move(cf));
     }
@@ -170,10 +176,84 @@ std::vector<Task> make_tasks(const std::vector<PointClouds>& clips, int k, int t
 
 struct Scratch {
     RowMat G, H, Y;                 // per-frame products
-    std::vector<float> gw, hw, yw;  // window sums, rows x cols
+    std::vector<float> gw, hw, yw;  // window sums of one row
+    std::vector<double> dot, cross;
     std::vector<double> qd, qc, qd_prev, qc_prev;
     double gemm_seconds = 0;
 };
+
+// Centroid sums of one anchor row, as `direct` in compute_tile adds them (same order, same bits):
+// qd[c] = sum_m a(m) . b(c + m), qc[c] = sum_m a(m) x b(c + m), where a points at the row's
+// first frame and b at the first column's first frame.
+void centroid_direct_row(int k, const double* __restrict ax, const double* __restrict az, const double* __restrict bx,
+                         const double* __restrict bz, int C, double* __restrict qd, double* __restrict qc) {
+    for (int c = 0; c < C; ++c) qd[c] = qc[c] = 0.0;
+    for (int m = 0; m < k; ++m) {
+        const double axm = ax[m], azm = az[m];
+        const double* __restrict bxm = bx + m;
+        const double* __restrict bzm = bz + m;
+        for (int c = 0; c < C; ++c) {
+            qd[c] += axm * bxm[c] + azm * bzm[c];
+            qc[c] += axm * bzm[c] - bxm[c] * azm;
+        }
+    }
+}
+
+// One step down the diagonals for columns 1..C-1, as `step` does: from the previous row's
+// (c - 1), drop the frame pair (first frames) and add the pair k frames on.
+void centroid_step_row(int k, const double* __restrict ax, const double* __restrict az, const double* __restrict bx,
+                       const double* __restrict bz, int C, const double* __restrict pd, const double* __restrict pc,
+                       double* __restrict qd, double* __restrict qc) {
+    const double a_ox = ax[-1], a_oz = az[-1], a_nx = ax[k - 1], a_nz = az[k - 1];
+    for (int c = 1; c < C; ++c) {
+        const int co = c - 1, cn = c + k - 1;
+        qd[c] = pd[co] - (a_ox * bx[co] + a_oz * bz[co]) + (a_nx * bx[cn] + a_nz * bz[cn]);
+        qc[c] = pc[co] - (a_ox * bz[co] - bx[co] * a_oz) + (a_nx * bz[cn] - bx[cn] * a_nz);
+    }
+}
+
+// out[c] = sum_{m < k} g[m * stride + m + c], c < C: one row of window sums along the diagonals,
+// always added in the same order.
+void diagonal_sum(const float* __restrict g, size_t stride, int k, int C, float* __restrict out) {
+    // Columns in chunks of 16 kept in registers while the k terms are added (same order as a
+    // plain loop over m, so the same bits); the tail one column at a time.
+    constexpr int kChunk = 16;
+    int c = 0;
+    for (; c + kChunk <= C; c += kChunk) {
+        float acc[kChunk];
+        for (int q = 0; q < kChunk; ++q) acc[q] = g[c + q];
+        for (int m = 1; m < k; ++m) {
+            const float* __restrict gm = g + size_t(m) * stride + size_t(m) + size_t(c);
+            for (int q = 0; q < kChunk; ++q) acc[q] += gm[q];
+        }
+        for (int q = 0; q < kChunk; ++q) out[c + q] = acc[q];
+    }
+    for (; c < C; ++c) {
+        float acc = g[c];
+        for (int m = 1; m < k; ++m) acc += g[size_t(m) * stride + size_t(m) + size_t(c)];
+        out[c] = acc;
+    }
+}
+
+// D = SA + SB - 2 Y - 2 sqrt(dot^2 + cross^2) for one row of pairs (plain loops the compiler
+// vectorises; the square root through Eigen, whose packet sqrt needs no errno handling).
+void residual_row(int C, double sa, double max_, double maz, const double* __restrict sb,
+                  const double* __restrict mbx, const double* __restrict mbz, const double* __restrict qd,
+                  const double* __restrict qc, const float* __restrict gw, const float* __restrict hw,
+                  const float* __restrict yw, double* __restrict base, double* __restrict norm, float* __restrict out) {
+    for (int c = 0; c < C; ++c) {
+        const double dot = double(gw[c]) + (qd[c] - (max_ * mbx[c] + maz * mbz[c]));
+        const double cross = double(hw[c]) + (qc[c] - (max_ * mbz[c] - maz * mbx[c]));
+        norm[c] = dot * dot + cross * cross;
+        base[c] = sa + sb[c] - 2.0 * double(yw[c]);
+    }
+    Eigen::Map<Eigen::ArrayXd> n(norm, C);
+    n = n.sqrt();
+    for (int c = 0; c < C; ++c) {
+        const double d = base[c] - 2.0 * norm[c];
+        out[c] = float(d > 0.0 ? d : 0.0);
+    }
+}
 
 // The distances of one stored block into out (rows x cols).
 void compute_tile(const Features& F, const Task& t, Scratch& s, float* out) {
@@ -194,35 +274,12 @@ void compute_tile(const Features& F, const Task& t, Scratch& s, float* out) {
     s.Y.noalias() = A.y.middleRows(u0, nu) * B.y.middleRows(v0, nv).transpose();
     s.gemm_seconds += std::chrono::duration<double>(Clock::now() - g0).count();
 
-    // Window sums along the diagonals: W(r, c) = sum_m G(r + m, c + m).
-    const size_t RC = size_t(R) * C;
-    s.gw.resize(RC);
-    s.hw.resize(RC);
-    s.yw.resize(RC);
-    for (int r = 0; r < R; ++r) {
-        float* gw = s.gw.data() + size_t(r) * C;
-        float* hw = s.hw.data() + size_t(r) * C;
-        float* yw = s.yw.data() + size_t(r) * C;
-        const float* g = s.G.data() + size_t(r) * nv;
-        const float* h = s.H.data() + size_t(r) * nv;
-        const float* y = s.Y.data() + size_t(r) * nv;
-        for (int c = 0; c < C; ++c) {
-            gw[c] = g[c];
-            hw[c] = h[c];
-            yw[c] = y[c];
-        }
-        for (int m = 1; m < k; ++m) {
-            const size_t off = size_t(r + m) * nv + m;
-            const float* gm = s.G.data() + off;
-            const float* hm = s.H.data() + off;
-            const float* ym = s.Y.data() + off;
-            for (int c = 0; c < C; ++c) {
-                gw[c] += gm[c];
-                hw[c] += hm[c];
-                yw[c] += ym[c];
-            }
-        }
-    }
+    // Window sums along the diagonals, W(r, c) = sum_m G(r + m, c + m), are taken row by row below.
+    s.gw.resize(C);
+    s.hw.resize(C);
+    s.yw.resize(C);
+    s.dot.resize(C);
+    s.cross.resize(C);
 
     // Centroid terms (double): Q(r, c) = sum_m c_a(u0 + r + m) . c_b(v0 + c + m) and the same with
     // the 2-D cross product, by a running sum along each diagonal that restarts at rows that are
@@ -259,7 +316,6 @@ void compute_tile(const Features& F, const Task& t, Scratch& s, float* out) {
     s.qc.assign(C, 0.0);
     s.qd_prev.assign(C, 0.0);
     s.qc_prev.assign(C, 0.0);
-    const double w1 = F.w1, kd = k;
     for (int r = 0; r < R; ++r) {
         double* qd = s.qd.data();
         double* qc = s.qc.data();
@@ -267,37 +323,20 @@ void compute_tile(const Features& F, const Task& t, Scratch& s, float* out) {
         if (r == 0) {
             for (int c = 0; c < C; ++c) canonical_q(i, v0 + c, qd[c], qc[c]);
         } else if (i % kAnchor == 0) {
-            for (int c = 0; c < C; ++c) direct(i, v0 + c, qd[c], qc[c]);
+            centroid_direct_row(k, ax + r, az + r, bx, bz, C, qd, qc);
         } else {
             if (v0 == 0) direct(i, 0, qd[0], qc[0]);
             else canonical_q(i, v0, qd[0], qc[0]);
-            const double* pd = s.qd_prev.data();
-            const double* pc = s.qc_prev.data();
-            const double* a_o = ax + (r - 1);  // frame i-1 of clip a
-            const double* z_o = az + (r - 1);
-            const double a_ox = a_o[0], a_oz = z_o[0], a_nx = ax[r + k - 1], a_nz = az[r + k - 1];
-            for (int c = 1; c < C; ++c) {
-                const int co = c - 1, cn = c + k - 1;  // frames v0+c-1 and v0+c+k-1 of clip b
-                qd[c] = pd[co] - (a_ox * bx[co] + a_oz * bz[co]) + (a_nx * bx[cn] + a_nz * bz[cn]);
-                qc[c] = pc[co] - (a_ox * bz[co] - bx[co] * a_oz) + (a_nx * bz[cn] - bx[cn] * a_nz);
-            }
+            centroid_step_row(k, ax + r, az + r, bx, bz, C, s.qd_prev.data(), s.qc_prev.data(), qd, qc);
         }
+        diagonal_sum(s.G.data() + size_t(r) * nv, size_t(nv), k, C, s.gw.data());
+        diagonal_sum(s.H.data() + size_t(r) * nv, size_t(nv), k, C, s.hw.data());
+        diagonal_sum(s.Y.data() + size_t(r) * nv, size_t(nv), k, C, s.yw.data());
+
         // Eq.1's residual at the optimal rotation, per pair.
         const int wa = t.i0 + r;  // window start in clip a
-        const double sa = A.s[wa], max_ = A.mx[wa], maz = A.mz[wa];
-        const float* gw = s.gw.data() + size_t(r) * C;
-        const float* hw = s.hw.data() + size_t(r) * C;
-        const float* yw = s.yw.data() + size_t(r) * C;
-        float* o = out + size_t(r) * C;
-        const double* sb = B.s.data() + v0;
-        const double* mbx = B.mx.data() + v0;
-        const double* mbz = B.mz.data() + v0;
-        for (int c = 0; c < C; ++c) {
-            const double dot = gw[c] + w1 * (qd[c] - kd * (max_ * mbx[c] + maz * mbz[c]));
-            const double cross = hw[c] + w1 * (qc[c] - kd * (max_ * mbz[c] - mbx[c] * maz));
-            const double d = sa + sb[c] - 2.0 * yw[c] - 2.0 * std::sqrt(dot * dot + cross * cross);
-            o[c] = float(d > 0 ? d : 0.0);
-        }
+        residual_row(C, A.s[wa], A.mx[wa], A.mz[wa], B.s.data() + v0, B.mx.data() + v0, B.mz.data() + v0,
+                     qd, qc, s.gw.data(), s.hw.data(), s.yw.data(), s.dot.data(), s.cross.data(), out + size_t(r) * C);
         std::swap(s.qd, s.qd_prev);
         std::swap(s.qc, s.qc_prev);
     }
