@@ -9,6 +9,7 @@
 #include "mograph/error.hpp"
 #include "mograph/file_io.hpp"
 #include "mograph/kinematics.hpp"
+#include "mograph/limits.hpp"
 
 namespace mograph {
 
@@ -57,9 +58,10 @@ public:
             size_t end = pos_;
             while (end < text_.size() && text_[end] != '\n' && text_[end] != '\r') ++end;
             ++line_;
-            if (end - pos_ > kMaxAsfAmcLineBytes)
+            if (end - pos_ > limits().max_line_bytes)
                 throw ParseError(file_, line_, "line is longer than the limit of " +
-                                                   std::to_string(kMaxAsfAmcLineBytes) + " bytes");
+                                                   std::to_string(limits().max_line_bytes) +
+                                                   " bytes (limits().max_line_bytes)");
             std::string_view l = text_.substr(pos_, end - pos_);
             if (end < text_.size() && text_[end] == '\r' && end + 1 < text_.size() && text_[end + 1] == '\n') ++end;
             pos_ = end + 1;
@@ -294,8 +296,8 @@ AsfSkeleton parse_asf(std::string_view text, const std::string& name) {
                 if (!in_bone) {
                     if (key != "begin") r.fail("expected 'begin' of a bone, got " + shown(r.tok[0]));
                     expect_count(r, 1, "begin");
-                    if (int(drafts.size()) >= kMaxAsfBones)
-                        r.fail("more than " + std::to_string(kMaxAsfBones) + " bones");
+                    if (int(drafts.size()) >= limits().max_joints)
+                        r.fail("more than " + std::to_string(limits().max_joints) + " bones (the limit, limits().max_joints)");
                     drafts.emplace_back();
                     drafts.back().line = r.line();
                     in_bone = true;
@@ -478,7 +480,9 @@ Motion parse_amc(std::string_view text, const AsfSkeleton& asf, const std::strin
         throw InputError("AMC unit scale must be a positive number (or 0 for the CMU convention)");
     if (!(asf.length_unit > 0) || !std::isfinite(asf.length_unit))
         throw InputError("ASF length unit must be a positive number");
-    if (asf.bones.size() > size_t(kMaxAsfBones)) throw InputError("ASF skeleton has too many bones");
+    if (asf.bones.size() > size_t(limits().max_joints))
+        throw InputError("ASF skeleton has " + std::to_string(asf.bones.size()) + " bones, more than the limit of " +
+                         std::to_string(limits().max_joints) + " (limits().max_joints)");
     const double scale = opt.unit_scale > 0 ? opt.unit_scale : kMetresPerInch / asf.length_unit;
 
     Motion m;
@@ -575,9 +579,10 @@ Motion parse_amc(std::string_view text, const AsfSkeleton& asf, const std::strin
             if (!seen[size_t(k)] && dof_count(k) > 0)
                 throw ParseError(name, frame_line, "frame " + std::to_string(frame_number) + " has no line for " +
                                                        (k == 0 ? std::string("the root") : "bone '" + asf.bones[size_t(k - 1)].name + "'"));
-        if (size_t(m.frames() + 1) * size_t(J) > kMaxAmcValues)
-            throw ParseError(name, frame_line, "motion too large: more than " + std::to_string(kMaxAmcValues) +
-                                                   " joint rotations (frames x joints)");
+        if (int64_t(m.frames() + 1) * int64_t(J) > limits().max_poses)
+            throw ParseError(name, frame_line, "motion too large: more than the limit of " +
+                                                   std::to_string(limits().max_poses) +
+                                                   " joint poses, frames x joints (limits().max_poses)");
         const size_t base = m.rotation.size();
         m.rotation.resize(base + size_t(J), Quat::Identity());
         if (any_translation) m.translation.resize(base + size_t(J), Vec3::Zero());
@@ -628,7 +633,8 @@ Motion parse_amc(std::string_view text, const AsfSkeleton& asf, const std::strin
                     r.fail("frame number " + std::to_string(n) + " follows frame " + std::to_string(frame_number) +
                            " (frames must increase by 1)");
             }
-            if (m.frames() >= kMaxAmcFrames) r.fail("more than " + std::to_string(kMaxAmcFrames) + " frames");
+            if (m.frames() >= limits().max_frames)
+                r.fail("more than " + std::to_string(limits().max_frames) + " frames (the limit, limits().max_frames)");
             in_frames = true;
             frame_number = n;
             frame_line = r.line();

@@ -15,6 +15,7 @@
 #include "mograph/error.hpp"
 #include "mograph/file_io.hpp"
 #include "mograph/kinematics.hpp"
+#include "mograph/limits.hpp"
 
 namespace mograph {
 namespace {
@@ -231,8 +232,8 @@ class Parser {
 const std::string& joint_name(const Skeleton& sk, int j) { return sk.joints[size_t(j)].name; }
 
 void Parser::open_joint(int parent, bool end_site) {
-    if (sk_.size() >= kBvhMaxJoints)
-        fail(line(), "more than " + std::to_string(kBvhMaxJoints) + " joints (the limit)");
+    if (sk_.size() >= limits().max_joints)
+        fail(line(), "more than " + std::to_string(limits().max_joints) + " joints (the limit, limits().max_joints)");
     Joint j;
     j.parent = parent;
     j.end_site = end_site;
@@ -381,11 +382,13 @@ void Parser::parse_motion_header() {
         fail(line(), "Frames: expected a whole number, got " + shown(v));
     long long n = std::atoll(std::string(v).c_str());
     if (n <= 0) fail(line(), "Frames: 0 - the motion has no frames");
-    if (n > kBvhMaxFrames)
-        fail(line(), "Frames: " + std::string(v) + " is more than the limit of " + std::to_string(kBvhMaxFrames));
-    if (n * sk_.size() > kBvhMaxSamples)
+    if (n > limits().max_frames)
+        fail(line(), "Frames: " + std::string(v) + " is more than the limit of " +
+                         std::to_string(limits().max_frames) + " frames (limits().max_frames)");
+    if (n * (long long)sk_.size() > limits().max_poses)
         fail(line(), "Frames: " + std::string(v) + " x " + std::to_string(sk_.size()) +
-                         " joints is more than the limit of " + std::to_string(kBvhMaxSamples) + " joint poses");
+                         " joints is more than the limit of " + std::to_string(limits().max_poses) +
+                         " joint poses (limits().max_poses)");
     frames_ = int(n);
 
     do {

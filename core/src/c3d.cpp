@@ -12,6 +12,7 @@
 
 #include "mograph/error.hpp"
 #include "mograph/file_io.hpp"
+#include "mograph/limits.hpp"
 
 namespace mograph {
 namespace {
@@ -276,9 +277,9 @@ MarkerMotion parse_c3d(std::string_view bytes, const std::string& name, const C3
     const double used_d = scalar("POINT", "USED", h_points, 2, off, true);
     // Every value read from the file is range-checked before it becomes an integer.
     if (!(used_d >= 1)) r.fail(off, "the file has no 3D points (POINT:USED = " + num_str(used_d) + ")");
-    if (used_d > kC3dMaxMarkers)
+    if (used_d > limits().max_markers)
         r.fail(off, "POINT:USED = " + num_str(used_d) + " markers is more than the limit of " +
-                        std::to_string(kC3dMaxMarkers));
+                        std::to_string(limits().max_markers) + " (limits().max_markers)");
     const size_t used = size_t(used_d);
 
     const double scale = scalar("POINT", "SCALE", h_scale, 12, off, false);
@@ -304,9 +305,9 @@ MarkerMotion parse_c3d(std::string_view bytes, const std::string& name, const C3
         if (frames_d == 0 || (p->type == 4 && pf > frames_d)) { frames_d = pf; off = p->data; }
     }
     if (!std::isfinite(frames_d) || frames_d < 1) r.fail(off, "the file has no frames (last frame before first)");
-    if (frames_d > kC3dMaxFrames)
+    if (frames_d > double(limits().max_frames))
         r.fail(off, "frame count " + num_str(frames_d) + " is more than the limit of " +
-                        std::to_string(kC3dMaxFrames));
+                        std::to_string(limits().max_frames) + " (limits().max_frames)");
     const size_t frames = size_t(frames_d);
 
     // Analog words per 3D frame: ANALOG:USED channels × samples per frame (ANALOG:RATE /

@@ -8,8 +8,11 @@
 #include <unistd.h>
 
 #include "mograph/error.hpp"
+#include "mograph/limits.hpp"
 
 namespace mograph {
+
+std::string read_file(const std::string& path) { return read_file(path, limits().max_file_bytes); }
 
 std::string read_file(const std::string& path, uint64_t max_bytes) {
     FILE* f = std::fopen(path.c_str(), "rb");
@@ -25,7 +28,8 @@ std::string read_file(const std::string& path, uint64_t max_bytes) {
     while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) {
         if (data.size() + n > max_bytes) {
             std::fclose(f);
-            throw ParseError(path, 0, "file is larger than the limit of " + std::to_string(max_bytes) + " bytes");
+            throw ParseError(path, 0, "file is larger than the limit of " + std::to_string(max_bytes) +
+                                      " bytes (limits().max_file_bytes)");
         }
         data.append(buf, n);
     }

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "mograph/error.hpp"
+#include "mograph/limits.hpp"
 
 namespace mograph {
 
@@ -13,7 +14,6 @@ using nlohmann::json;
 namespace {
 constexpr char kMagic[8] = {'M', 'O', 'G', 'R', 'A', 'P', 'H', 'G'};
 constexpr const char* kJsonFormat = "mograph-graph";
-constexpr uint32_t kMaxString = 1u << 20;
 
 const char* channel_name(Channel c) {
     static const char* names[] = {"Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation"};
@@ -302,12 +302,18 @@ MotionGraph graph_from_json(std::string_view text, const std::string& name) {
         g.clips.push_back(std::move(m));
     }
     const json& nodes = r.array(r.at(root, "nodes", "(top level)"), "nodes");
+    if (int64_t(nodes.size()) > limits().max_graph_nodes)
+        fail(name, "nodes", std::to_string(nodes.size()) + " nodes is more than the limit of " +
+                                std::to_string(limits().max_graph_nodes) + " (limits().max_graph_nodes)");
     for (size_t n = 0; n < nodes.size(); ++n) {
         const std::string f = "nodes[" + std::to_string(n) + "]";
         const json& v = r.array(nodes[n], f, 2);
         g.nodes.push_back({r.integer(v[0], f + ".clip"), r.integer(v[1], f + ".frame")});
     }
     const json& edges = r.array(r.at(root, "edges", "(top level)"), "edges");
+    if (int64_t(edges.size()) > limits().max_graph_edges)
+        fail(name, "edges", std::to_string(edges.size()) + " edges is more than the limit of " +
+                                std::to_string(limits().max_graph_edges) + " (limits().max_graph_edges)");
     for (size_t i = 0; i < edges.size(); ++i) {
         const std::string f = "edges[" + std::to_string(i) + "]";
         const json& ej = edges[i];
@@ -392,7 +398,11 @@ struct Cursor {
     Vec3 vec(const char* what) { double x = real(what), y = real(what), z = real(what); return Vec3(x, y, z); }
     std::string str(const char* what) {
         uint32_t n = get<uint32_t>(what);
-        if (n > kMaxString) { pos -= 4; error(std::string(what) + ": string length " + std::to_string(n) + " is too large"); }
+        if (n > limits().max_string_bytes) {
+            pos -= 4;
+            error(std::string(what) + ": string length " + std::to_string(n) + " is more than the limit of " +
+                  std::to_string(limits().max_string_bytes) + " bytes (limits().max_string_bytes)");
+        }
         need(n, what);
         std::string s(bytes.substr(pos, n));
         pos += n;
@@ -509,12 +519,22 @@ MotionGraph graph_from_binary(std::string_view bytes, const std::string& name) {
         g.clips.push_back(std::move(m));
     }
     const size_t N = in.count("node count", 8);
+    if (int64_t(N) > limits().max_graph_nodes) {
+        in.pos -= 4;
+        in.error("node count " + std::to_string(N) + " is more than the limit of " +
+                 std::to_string(limits().max_graph_nodes) + " (limits().max_graph_nodes)");
+    }
     for (size_t n = 0; n < N; ++n) {
         int clip = in.get<int32_t>("node clip");
         int frame = in.get<int32_t>("node frame");
         g.nodes.push_back({clip, frame});
     }
     const size_t E = in.count("edge count", 4 * 9 + 1 + 8 * 8);
+    if (int64_t(E) > limits().max_graph_edges) {
+        in.pos -= 4;
+        in.error("edge count " + std::to_string(E) + " is more than the limit of " +
+                 std::to_string(limits().max_graph_edges) + " (limits().max_graph_edges)");
+    }
     for (size_t i = 0; i < E; ++i) {
         GraphEdge e;
         e.from = in.get<int32_t>("edge from");

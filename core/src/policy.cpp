@@ -1,9 +1,11 @@
 #include "mograph/policy.hpp"
 
 #include <cmath>
+#include <cstdint>
 
 #include "mograph/error.hpp"
 #include "mograph/hash.hpp"
+#include "mograph/limits.hpp"
 
 namespace mograph {
 
@@ -98,8 +100,14 @@ Policy policy_from_json(const nlohmann::json& j, const std::string& file) {
         p.directions.push_back(a.get<double>());
     }
     if (p.mode == StateMode::Paper && p.directions.empty()) bad(file, "directions", "paper mode needs at least one direction");
-    p.nodes = int(get_int(j, file, "nodes", 1, 1L << 28));
-    p.edges = int(get_int(j, file, "edges", 1, 1L << 28));
+    p.nodes = int(get_int(j, file, "nodes", 1, INT32_MAX));
+    if (p.nodes > limits().max_graph_nodes)
+        bad(file, "nodes", std::to_string(p.nodes) + " is more than the limit of " +
+                               std::to_string(limits().max_graph_nodes) + " (limits().max_graph_nodes)");
+    p.edges = int(get_int(j, file, "edges", 1, INT32_MAX));
+    if (p.edges > limits().max_graph_edges)
+        bad(file, "edges", std::to_string(p.edges) + " is more than the limit of " +
+                               std::to_string(limits().max_graph_edges) + " (limits().max_graph_edges)");
     if (auto it = j.find("schedule"); it != j.end()) {
         if (!it->is_string()) bad(file, "schedule", "expected a string");
         p.schedule = it->get<std::string>();

@@ -5,19 +5,29 @@
 
 #include "mograph/detmath.hpp"
 #include "mograph/error.hpp"
+#include "mograph/limits.hpp"
 
 namespace mograph {
+
+QParams resolved(const QParams& p, StateMode mode) {
+    QParams r = p;
+    const bool rel = mode == StateMode::Relative;
+    if (r.mu < 0) r.mu = rel ? 1.0 : 0.1;
+    if (r.epsilon < 0) r.epsilon = rel ? 0.5 : 0.1;
+    return r;
+}
 
 void check_q_params(const QParams& p) {
     if (!(p.mu > 0 && p.mu <= 1)) throw InputError("mu (learning rate) must be in (0, 1], got " + std::to_string(p.mu));
     if (!(p.gamma >= 0 && p.gamma < 1)) throw InputError("gamma (discount) must be in [0, 1), got " + std::to_string(p.gamma));
     if (!(p.epsilon >= 0 && p.epsilon <= 1)) throw InputError("epsilon must be in [0, 1], got " + std::to_string(p.epsilon));
-    if (p.max_steps < 1 || p.max_steps > 1000000)
-        throw InputError("steps per episode must be in [1, 1000000], got " + std::to_string(p.max_steps));
+    if (p.max_steps < 1 || p.max_steps > limits().max_steps)
+        throw InputError("steps per episode must be in [1, " + std::to_string(limits().max_steps) +
+                         "] (limits().max_steps), got " + std::to_string(p.max_steps));
 }
 
 QLearner::QLearner(const Environment& env, const Schedule& training, const QParams& p)
-    : env_(&env), schedule_(training), p_(p), rng_(p.seed) {
+    : env_(&env), schedule_(training), p_(resolved(p, env.options().mode)), rng_(p.seed) {
     check_q_params(p_);
     if (schedule_.segments.empty()) throw InputError("the training schedule has no segments");
     for (const auto& s : schedule_.segments)

@@ -6,13 +6,13 @@
 #include <cstdlib>
 
 #include "mograph/error.hpp"
+#include "mograph/limits.hpp"
 
 namespace mograph {
 
 namespace {
 
 constexpr double kTwoPi = 2.0 * det::kPi;
-constexpr double kMaxAmount = 1e9;  // far beyond any run; keeps sums and casts finite
 
 double wrap_angle(double a) {
     a = std::fmod(a, kTwoPi);
@@ -51,6 +51,12 @@ bool parse_number(const std::string& t, double& out) {
                      std::to_string(segment) + ", '" + token + "'): " + why);
 }
 
+std::string brief(double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.15g", v);
+    return b;
+}
+
 enum class Kind { Training, Replay };
 
 Schedule parse(const std::string& text, Kind kind) {
@@ -61,6 +67,7 @@ Schedule parse(const std::string& text, Kind kind) {
     int segment = 0;
     bool have_unit = false;
     SegmentUnit replay_unit = SegmentUnit::Steps;
+    double episodes = 0;  // running total, checked against limits().max_episodes
     while (start <= text.size()) {
         size_t comma = text.find(',', start);
         if (comma == std::string::npos) comma = text.size();
@@ -95,7 +102,10 @@ Schedule parse(const std::string& text, Kind kind) {
             const char* what = seg.unit == SegmentUnit::Episodes ? "episodes" : seg.unit == SegmentUnit::Steps ? "steps" : "seconds";
             fail(text, pos, segment, tok, std::string("zero or negative ") + what + "; each segment needs a positive count");
         }
-        if (amount > kMaxAmount) fail(text, pos, segment, tok, "count too large (at most 1e9)");
+        // limits().max_schedule_count: far beyond any run; keeps sums and casts finite.
+        if (amount > limits().max_schedule_count)
+            fail(text, pos, segment, tok, "count is more than the limit of " + brief(limits().max_schedule_count) +
+                                              " (limits().max_schedule_count)");
         if (seg.unit != SegmentUnit::Seconds && amount != std::floor(amount))
             fail(text, pos, segment, tok, "'" + count + "' must be a whole number");
         seg.amount = amount;
@@ -106,6 +116,10 @@ Schedule parse(const std::string& text, Kind kind) {
         }
         seg.label = direction_label(seg.angle);
         s.segments.push_back(seg);
+        episodes += seg.unit == SegmentUnit::Episodes ? amount : 0;
+        if (episodes > double(limits().max_episodes))
+            fail(text, pos, segment, tok, "the schedule has " + brief(episodes) + " episodes, more than the limit of " +
+                                              std::to_string(limits().max_episodes) + " (limits().max_episodes)");
         start = comma + 1;
     }
     return s;

@@ -6,11 +6,13 @@
 
 namespace mograph {
 
-// Largest input file any loader accepts (bytes). Larger files get a clear ParseError.
+// Default largest input file any loader accepts (bytes); the live value is limits().max_file_bytes.
 constexpr uint64_t kMaxInputFileBytes = 512ull << 20;
 
 // Whole file as bytes. Throws ParseError(path, "cannot open ...") / "file is larger than ...".
-std::string read_file(const std::string& path, uint64_t max_bytes = kMaxInputFileBytes);
+// Without max_bytes the limit is limits().max_file_bytes.
+std::string read_file(const std::string& path);
+std::string read_file(const std::string& path, uint64_t max_bytes);
 
 // Write via a temporary file in the same folder, fsync, rename: readers see the old file or
 // the whole new one, never half of it. Throws InputError on failure.
