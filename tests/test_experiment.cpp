@@ -112,3 +112,113 @@ TEST(SvgPlot, TrajectoryMarksStartAndEndWithZUp) {
     std::string curve = learning_curve_svg({1, 2, 3, 4}, 2, "curve");
     EXPECT_NE(curve.find("moving average (2)"), std::string::npos);
 }
+
+// ---- the paper's experiments on real motion graphs ----------------------------------------------
+
+#include "mograph/asf_amc.hpp"
+#include "mograph/experiment.hpp"
+#include "mograph/graph_build.hpp"
+#include "mograph/synthetic.hpp"
+
+namespace {
+
+struct PaperChecks {
+    double exp1_reward = 0;
+    std::vector<double> turns;
+    double end_over_path = 0;
+    double vi_gap = 0, vi_optimum = 0, q_model = 0;
+    std::string hash1, hash2;
+};
+
+// exp 1 and exp 2-2 (the seed's presets, 10000 x 50), replayed greedily from node 0.
+PaperChecks run_checks(const MotionGraph& g, StateMode mode, const char* what) {
+    ExperimentOptions opt;
+    PaperChecks c;
+    ExperimentRun e1 = run_experiment(g, "exp1", mode, g.params.ratio, opt);
+    ExperimentRun e22 = run_experiment(g, "exp2-2", mode, g.params.ratio, opt);
+    ExperimentRun again = run_experiment(g, "exp2-2", mode, g.params.ratio, opt);
+    c.exp1_reward = e1.metrics["replay"]["mean_reward"];
+    for (const auto& t : e22.metrics["replay"]["turns_deg"]) c.turns.push_back(t);
+    c.end_over_path = e22.metrics["replay"]["end_distance_over_path"];
+    c.hash1 = e22.q_hash;
+    c.hash2 = again.q_hash;
+    if (e22.metrics.contains("value_iteration")) {
+        c.vi_gap = e22.metrics["value_iteration"]["gap"];
+        c.vi_optimum = e22.metrics["value_iteration"]["model_mean_reward_optimum"];
+        c.q_model = e22.metrics["value_iteration"]["model_mean_reward_q_learning"];
+    }
+    std::printf("%s, %s mode (%d nodes, %d edges): exp1 replay mean reward %.3f; exp2-2 turns", what, mode_name(mode),
+                g.node_count(), g.edge_count(), c.exp1_reward);
+    for (double t : c.turns) std::printf(" %.1f", t);
+    std::printf(" deg, end/path %.3f; VI optimum %.3f vs Q %.3f (gap %.3f); hash %s %s %s\n", c.end_over_path, c.vi_optimum,
+                c.q_model, c.vi_gap, c.hash1.c_str(), c.hash1 == c.hash2 ? "==" : "!=", c.hash2.c_str());
+    return c;
+}
+
+void expect_paper_results(const PaperChecks& c) {
+    EXPECT_GE(c.exp1_reward, 0.9);
+    ASSERT_EQ(c.turns.size(), 3u);
+    for (double t : c.turns) EXPECT_NEAR(t, 90.0, 30.0);  // x -> z -> -x -> -z: left quarter turns
+    EXPECT_LE(c.end_over_path, 0.25);
+    EXPECT_LE(c.vi_gap, 0.05);
+    EXPECT_EQ(c.hash1, c.hash2);
+}
+
+MotionGraph walker_graph() {
+    static MotionGraph g = build_motion_graph({make_walker()}, GraphParams{});
+    return g;
+}
+
+}  // namespace
+
+TEST(PaperExperiments, Walker_RelativeMode) {
+    MotionGraph g = walker_graph();
+    ASSERT_GT(g.edge_count(), 0);
+    expect_paper_results(run_checks(g, StateMode::Relative, "walker"));
+}
+
+TEST(PaperExperiments, Walker_PaperMode_Reported) {
+    MotionGraph g = walker_graph();
+    PaperChecks c = run_checks(g, StateMode::Paper, "walker");
+    EXPECT_EQ(c.hash1, c.hash2);  // the paper-mode figures are reported, not asserted (see README)
+}
+
+TEST(PaperExperiments, Walker_SynthesizedRolloutFollowsThePoses) {
+    // The environment's pose bookkeeping (dx, dz, dyaw per edge) must agree with playing the clips
+    // through synthesize(): the root of the synthesized motion at each edge's end is the pose.
+    MotionGraph g = walker_graph();
+    EnvOptions o;
+    o.mode = StateMode::Relative;
+    Environment env(g, o);
+    ViResult vi = value_iteration_relative(env);
+    Schedule replay = parse_replay_schedule("4s:+x,4s:+z,4s:-x");
+    RolloutResult r = rollout(env, vi_policy(env, vi), replay);
+    Motion m = rollout_motion(env, r, 0);
+    int frame = 0;
+    double worst = 0;
+    for (int i = 0; i < r.steps(); ++i) {
+        frame += g.edges[r.edges[i]].frames - 1;  // the shared frame is played once
+        ASSERT_LT(frame, m.frames());
+        worst = std::max(worst, std::hypot(m.root_position[frame].x() - r.poses[i + 1].x,
+                                           m.root_position[frame].z() - r.poses[i + 1].z));
+    }
+    std::printf("walker: max |synthesized root - environment pose| = %.2e m over %d steps\n", worst, r.steps());
+    EXPECT_LT(worst, 1e-3);
+}
+
+TEST(PaperExperiments, Cmu16Walks_RelativeMode) {
+    const char* trials[] = {"12", "13", "14", "15", "16", "17", "18", "24", "26", "29"};
+    MOGRAPH_REQUIRE_MOCAP("cmu/asf_amc/16.asf");
+    std::vector<Motion> clips;
+    for (const char* t : trials) {
+        std::string amc = std::string("cmu/asf_amc/16_") + t + ".amc";
+        MOGRAPH_REQUIRE_MOCAP(amc);
+        clips.push_back(load_asf_amc(test::mocap("cmu/asf_amc/16.asf"), test::mocap(amc)));
+    }
+    MotionGraph g = build_motion_graph(clips, GraphParams{});
+    ASSERT_GT(g.edge_count(), 0);
+    PaperChecks rel = run_checks(g, StateMode::Relative, "CMU subject 16");
+    expect_paper_results(rel);
+    PaperChecks pap = run_checks(g, StateMode::Paper, "CMU subject 16");
+    EXPECT_EQ(pap.hash1, pap.hash2);
+}

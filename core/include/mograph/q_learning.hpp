@@ -5,12 +5,18 @@
 // bootstraps from max Q(s'). With gamma_per_second the discount of an edge is gamma^duration
 // (its clip's length in seconds), so long and short clips are discounted fairly.
 //
-// Defaults (the seed gives no values): mu = 0.1, gamma = 0.9 per step, epsilon = 0.1. With
-// gamma = 0.9 the horizon 1/(1-gamma) = 10 steps (about 5-10 s of walking): long enough to plan a
-// turn, short enough that the 50-step episodes see it. Ties in the argmax while training go to a
-// uniformly random edge among the tied ones (drawn from the Rng: with Q = 0 everywhere at the
-// start, "lowest index" would walk the same edge every time); the extracted policy breaks ties
-// toward the lowest edge index.
+// Defaults (the seed gives no values), per state model unless set:
+//   relative mode: mu = 1, epsilon = 0.5. Its MDP is deterministic (bin-centre rewards, next bin
+//     from dyaw), so the full step mu = 1 is the exact Bellman backup (asynchronous value
+//     iteration) and needs no averaging; Q-learning is off-policy, so heavy exploration only
+//     widens coverage. Measured: gap to value iteration <= 0.02 on the walker and the CMU walks.
+//   paper mode: mu = 0.1, epsilon = 0.1, the textbook values: the reward of a state-action pair
+//     varies with the heading, which the state does not hold, so Q must average (small mu).
+//   both: gamma = 0.9 per step: horizon 1/(1 - gamma) = 10 steps, about 5-10 s of walking, long
+//     enough to plan a turn and short enough for 50-step episodes.
+// Ties in the argmax while training go to a uniformly random edge among the tied ones (drawn
+// from the Rng: with Q = 0 everywhere at the start, "lowest index" would walk the same edge every
+// time); the extracted policy breaks ties toward the lowest edge index.
 //
 // Paper mode: state (node, direction index); the reward (Eq.4) uses the character's true world
 // heading, which is not in the state (as in the seed). An episode starts at the start node's own
@@ -32,9 +38,9 @@ namespace mograph {
 
 struct QParams {
     int max_steps = 50;
-    double mu = 0.1;             // learning rate
+    double mu = -1;              // learning rate; < 0 = the mode's default (above)
     double gamma = 0.9;          // discount per step (or per second, below)
-    double epsilon = 0.1;        // exploration rate
+    double epsilon = -1;         // exploration rate; < 0 = the mode's default (above)
     bool gamma_per_second = false;
     uint64_t seed = 1;
 };
@@ -48,6 +54,9 @@ struct EpisodeTrace {
     std::vector<Pose> poses;
     std::vector<double> rewards;
 };
+
+// The parameters with the mode's defaults filled in for mu and epsilon.
+QParams resolved(const QParams& p, StateMode mode);
 
 // Throws InputError for parameters out of range (mu, gamma, epsilon, max_steps) or an empty
 // schedule; the Environment already refused dead ends.

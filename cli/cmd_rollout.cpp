@@ -1,0 +1,110 @@
+// mograph rollout / export-bvh: replay a policy under a schedule of directions.
+#include <cstdio>
+
+#include "commands.hpp"
+#include "mograph/bvh.hpp"
+#include "mograph/error.hpp"
+#include "mograph/file_io.hpp"
+#include "mograph/rollout.hpp"
+#include "mograph/svg_plot.hpp"
+
+namespace mograph::cli {
+
+MotionGraph load_graph_argument(const std::string& arg, ProgressBar* bar);  // cmd_train.cpp
+
+namespace {
+
+struct RolloutArgs {
+    std::string graph, policy, schedule, out;
+    int start_node = 0;
+    double epsilon = 0;
+    uint64_t seed = 1;
+    std::string reward_joint;
+};
+
+bool ends_with(const std::string& s, const std::string& suf) {
+    return s.size() >= suf.size() && s.compare(s.size() - suf.size(), suf.size(), suf) == 0;
+}
+
+struct Played {
+    MotionGraph graph;
+    RolloutResult result;
+    Schedule replay;
+};
+
+Played play(const RolloutArgs& a) {
+    Played p;
+    ProgressBar bar;
+    p.graph = load_graph_argument(a.graph, &bar);
+    Policy pol = policy_from_text(read_file(a.policy), base_name(a.policy));
+    EnvOptions eo;
+    eo.mode = pol.mode;
+    eo.bins = pol.bins;
+    eo.reward_joint = a.reward_joint;
+    Environment env(p.graph, eo);
+    p.replay = parse_replay_schedule(a.schedule);
+    RolloutOptions ro;
+    ro.start_node = a.start_node;
+    ro.epsilon = a.epsilon;
+    ro.seed = a.seed;
+    p.result = rollout(env, pol, p.replay, ro);
+    std::printf("%d steps, %.2f s of motion, mean reward %.3f, path %.2f m\n", p.result.steps(), p.result.duration,
+                mean_reward(p.result), path_length(p.result));
+    return p;
+}
+
+void add_common(CLI::App* cmd, std::shared_ptr<RolloutArgs> a) {
+    cmd->add_option("graph", a->graph, "graph file, or 'walker'")->required();
+    cmd->add_option("policy", a->policy, "policy JSON from mograph train")->required();
+    cmd->add_option("--schedule", a->schedule, "replay schedule by steps (10:+x,10:+z) or seconds (5s:+x,5s:+z)")->required();
+    cmd->add_option("--start-node", a->start_node, "node to start from (0)");
+    cmd->add_option("--epsilon", a->epsilon, "explore with this probability (0 = greedy)");
+    cmd->add_option("--seed", a->seed, "seed for --epsilon");
+    cmd->add_option("--reward-joint", a->reward_joint, "joint whose displacement Eq.4 scores (default the root)");
+}
+
+void setup_rollout(CLI::App& app) {
+    auto a = std::make_shared<RolloutArgs>();
+    auto* cmd = app.add_subcommand("rollout", "Replay a policy under a schedule; write the trajectory as JSON or SVG");
+    add_common(cmd, a);
+    cmd->add_option("-o,--out", a->out, "trajectory file: .json or .svg")->required();
+    cmd->callback([a] {
+        Played p = play(*a);
+        if (ends_with(a->out, ".svg")) {
+            std::vector<std::string> labels;
+            for (const auto& s : p.replay.segments) labels.push_back(s.label);
+            write_file_atomic(a->out, trajectory_svg(p.result.poses, p.result.segment, labels, "rollout " + p.replay.text()));
+        } else if (ends_with(a->out, ".json")) {
+            nlohmann::json j = rollout_to_json(p.result);
+            j["schedule"] = p.replay.text();
+            write_file_atomic(a->out, j.dump() + "\n");
+        } else {
+            throw InputError("-o: write a .json or an .svg file, got '" + a->out + "'");
+        }
+    });
+}
+
+void setup_export_bvh(CLI::App& app) {
+    auto a = std::make_shared<RolloutArgs>();
+    auto* cmd = app.add_subcommand("export-bvh", "Replay a policy under a schedule and write the synthesized motion as BVH");
+    add_common(cmd, a);
+    cmd->add_option("-o,--out", a->out, "BVH file to write")->required();
+    cmd->callback([a] {
+        Played p = play(*a);
+        EnvOptions eo;
+        Policy pol = policy_from_text(read_file(a->policy), base_name(a->policy));
+        eo.mode = pol.mode;
+        eo.bins = pol.bins;
+        Environment env(p.graph, eo);
+        Motion m = rollout_motion(env, p.result, a->start_node);
+        write_file_atomic(a->out, write_bvh(m));
+        std::printf("%d frames at %g fps -> %s\n", m.frames(), m.fps, a->out.c_str());
+    });
+}
+
+}  // namespace
+
+MOGRAPH_COMMAND("rollout", setup_rollout);
+MOGRAPH_COMMAND("export-bvh", setup_export_bvh);
+
+}  // namespace mograph::cli
