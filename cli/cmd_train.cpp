@@ -32,6 +32,7 @@ struct TrainArgs {
     std::string graph, schedule, preset, mode = "paper", out, reward_joint;
     uint64_t seed = 1;
     long episodes = 0;
+    CLI::Option* episodes_opt = nullptr;  // given at all? (--episodes 0 is an error, not "unset")
     QParams q;
     int bins = 16;
     bool quiet = false;
@@ -40,7 +41,7 @@ struct TrainArgs {
 void run_train(const TrainArgs& a) {
     if (!a.schedule.empty() && !a.preset.empty()) throw InputError("give --schedule or --preset, not both");
     Schedule s = !a.schedule.empty() ? parse_training_schedule(a.schedule) : training_preset(a.preset.empty() ? "exp1" : a.preset);
-    if (a.episodes != 0) s = scaled_to(s, a.episodes);
+    if (a.episodes_opt && a.episodes_opt->count() > 0) s = scaled_to(s, a.episodes);
     ProgressBar bar(!a.quiet);
     MotionGraph g = load_graph_argument(a.graph, &bar);
     EnvOptions eo;
@@ -77,7 +78,7 @@ void setup_train(CLI::App& app) {
     cmd->add_option("--preset", a->preset, "exp1, exp2-1 or exp2-2 (the seed's experiments; default exp1)");
     cmd->add_option("--mode", a->mode, "paper: state (node, direction index); relative: state (node, bin of target - heading)");
     cmd->add_option("--seed", a->seed, "random seed (same seed, same Q-table)");
-    cmd->add_option("--episodes", a->episodes, "scale the schedule to this many episodes");
+    a->episodes_opt = cmd->add_option("--episodes", a->episodes, "scale the schedule to this many episodes");
     cmd->add_option("--steps", a->q.max_steps, "steps per episode (50)");
     cmd->add_option("--mu", a->q.mu, "learning rate (default: 1 in relative mode, 0.1 in paper mode)");
     cmd->add_option("--gamma", a->q.gamma, "discount (0.9, per step unless --gamma-per-second)");

@@ -186,6 +186,8 @@ ExperimentRun run_experiment(const MotionGraph& g, const std::string& experiment
 ExperimentReport run_paper_experiments(const std::vector<Motion>& clips, const ExperimentOptions& opt,
                                        const Progress& progress) {
     if (clips.empty()) throw InputError("no motion to build a graph from");
+    if (opt.episodes <= 0) throw InputError("episodes must be positive, got " + std::to_string(opt.episodes));
+    check_q_params(resolved(opt.q, StateMode::Paper));  // fail before building any graph
     if (opt.ratios.empty() || opt.experiments.empty() || opt.modes.empty())
         throw InputError("nothing to run: no ratios, experiments or modes");
     ExperimentReport rep;
