@@ -5,7 +5,11 @@
 #include "mograph/detmath.hpp"
 #include "mograph/environment.hpp"
 #include "mograph/error.hpp"
+#include "mograph/graph_build.hpp"
+#include "mograph/kinematics.hpp"
 #include "mograph/schedule.hpp"
+#include "mograph/synthesis.hpp"
+#include "mograph/synthetic.hpp"
 
 using namespace mograph;
 
@@ -105,4 +109,35 @@ TEST(Environment, DeadEndIsAClearError) {
     o.bins = 16;
     o.reward_joint = "lhand";
     EXPECT_THROW(Environment(r, o), InputError);  // no clips to take a joint from
+}
+
+// ---- a selectable reward joint, against the clips themselves -----------------------------------
+
+
+TEST(Environment, RewardJointDisplacementMatchesTheEdgeClips) {
+    MotionGraph g = build_motion_graph({make_walker()}, GraphParams{});
+    ASSERT_GT(g.edge_count(), 0);
+    EnvOptions o;
+    o.reward_joint = "LeftHand";
+    ASSERT_GE(g.clips[0].skeleton.find(o.reward_joint), 0);
+    Environment hand(g, o), root(g);
+    const int j = g.clips[0].skeleton.find(o.reward_joint);
+    double worst = 0, differs = 0;
+    int transitions = 0;
+    for (int e = 0; e < g.edge_count(); ++e) {
+        // Independent truth: the edge's own frames (edge_clip), joint by forward kinematics, the
+        // displacement turned into the heading frame of the first frame.
+        Motion c = edge_clip(g, e);
+        auto p0 = forward_kinematics(c, 0), p1 = forward_kinematics(c, c.frames() - 1);
+        double yaw = yaw_of(c.rot(0, 0)), wx = p1[j].x() - p0[j].x(), wz = p1[j].z() - p0[j].z();
+        double lx = std::cos(yaw) * wx - std::sin(yaw) * wz, lz = std::sin(yaw) * wx + std::cos(yaw) * wz;
+        worst = std::max(worst, std::hypot(lx - hand.disp_x(e), lz - hand.disp_z(e)));
+        differs = std::max(differs, std::hypot(hand.disp_x(e) - root.disp_x(e), hand.disp_z(e) - root.disp_z(e)));
+        transitions += g.edges[e].kind == EdgeKind::Transition;
+    }
+    std::printf("LeftHand displacement vs edge clips: max error %.2e m over %d edges (%d transitions); differs from the root by up to %.3f m\n",
+                worst, g.edge_count(), transitions, differs);
+    EXPECT_LT(worst, 1e-4);
+    EXPECT_GT(differs, 0.01);  // the hand swings: its displacement is not the root's
+    EXPECT_GT(transitions, 0);
 }
