@@ -279,3 +279,100 @@ TEST(Transitions, BadInput) {
     nan.xyz[size_t(17) * nan.points * 3 + 2] = std::nanf("");
     expect_error({nan}, o, "frame 17 of clip 0 has a non-finite coordinate");
 }
+
+// ---- grid image (Fig.1) ----------------------------------------------------------------------
+#define STB_IMAGE_IMPLEMENTATION
+#include "stb/stb_image.h"
+
+#include "mograph/grid_image.hpp"
+
+TEST(GridImage, ColoursAndMapping) {
+    WalkerOptions o;
+    o.seconds = 8;
+    const std::vector<PointClouds> clips{motion_points(make_walker(o))};
+    TransitionOptions opt;
+    const GridImage img = render_grid_image(clips, opt);
+    const int n = clips[0].frames - opt.window + 1;
+    EXPECT_EQ(img.width, n);  // small grid: one pixel per entry
+    EXPECT_EQ(img.height, n);
+    EXPECT_EQ(img.block, 1);
+    auto px = [&](int y, int x) { return img.rgb.data() + (size_t(y) * img.width + x) * 3; };
+    ASSERT_FALSE(img.search.selected.empty());
+    std::set<Key> selected;
+    for (const auto& t : img.search.selected) {
+        selected.insert(key(t));
+        const uint8_t* p = px(img.pixel_row(0, t.frame_a), img.pixel_col(0, t.frame_b));
+        EXPECT_EQ(p[0], 230);
+        EXPECT_EQ(p[1], 0);
+    }
+    int green = 0;
+    for (const auto& t : img.search.local_minima) {
+        if (selected.count(key(t))) continue;
+        const uint8_t* p = px(img.pixel_row(0, t.frame_a), img.pixel_col(0, t.frame_b));
+        EXPECT_EQ(p[0], 0);
+        EXPECT_EQ(p[1], 200);
+        ++green;
+    }
+    EXPECT_GT(green, 0);
+    // the trivial diagonal (a window against itself: frame_b = frame_a + k - 1) is black
+    const uint8_t* d = px(100, 100);
+    EXPECT_EQ(d[0], 0);
+    EXPECT_EQ(d[0], d[1]);
+    // an entry far from the diagonal, half a gait cycle off, is light grey
+    const uint8_t* f = px(100, 115);
+    EXPECT_GT(f[0], 100);
+    EXPECT_EQ(f[0], f[2]);
+    // mapping back
+    EXPECT_EQ(img.row_frame[37], 37);
+    EXPECT_EQ(img.col_frame[37], 37 + opt.window - 1);
+    EXPECT_EQ(img.pixel_row(0, n), -1);
+    EXPECT_EQ(img.pixel_col(0, opt.window - 2), -1);
+
+    // PNG: decodes to the same pixels
+    const std::string png = encode_png(img);
+    int w = 0, h = 0, ch = 0;
+    unsigned char* dec = stbi_load_from_memory(reinterpret_cast<const unsigned char*>(png.data()), int(png.size()), &w, &h, &ch, 3);
+    ASSERT_NE(dec, nullptr);
+    EXPECT_EQ(w, img.width);
+    EXPECT_EQ(h, img.height);
+    EXPECT_TRUE(std::equal(img.rgb.begin(), img.rgb.end(), dec));
+    stbi_image_free(dec);
+}
+
+TEST(GridImage, LargeGridShowsBlockMinima) {
+    WalkerOptions o;
+    o.seconds = 10;
+    const std::vector<PointClouds> clips{motion_points(make_walker(o)), motion_points(make_walker(o))};
+    TransitionOptions opt;
+    const int max_size = 100;
+    const GridImage img = render_grid_image(clips, opt, max_size);
+    const int n = 2 * (clips[0].frames - opt.window + 1);  // 584 stacked windows
+    EXPECT_EQ(img.block, (n + max_size - 1) / max_size);
+    EXPECT_LE(img.width, max_size);
+    EXPECT_EQ(img.width, (n + img.block - 1) / img.block);
+    // the second clip starts at the right pixel row
+    EXPECT_EQ(img.row_clip.back(), 1);
+    EXPECT_EQ(img.pixel_row(1, 0), (n / 2) / img.block);
+    // a grey pixel equals the minimum over its block of the full grid, through the same grey map
+    std::vector<float> full;
+    int cols = 0;
+    for_each_grid_tile(clips, opt.window, 1 << 20, [&](const GridTile& t) {
+        if (t.clip_a == 0 && t.clip_b == 1) {
+            full.assign(t.distance, t.distance + size_t(t.rows) * t.cols);
+            cols = t.cols;
+        }
+    });
+    int checked = 0;
+    for (int y = 0; y < img.pixel_row(1, 0); ++y)
+        for (int x = img.pixel_col(1, opt.window - 1) + 1; x < img.width - 1; x += 7) {
+            float m = std::numeric_limits<float>::infinity();
+            for (int i = y * img.block; i < (y + 1) * img.block; ++i)
+                for (int g = x * img.block; g < (x + 1) * img.block; ++g) m = std::min(m, full[size_t(i) * cols + (g - n / 2)]);
+            const uint8_t* p = img.rgb.data() + (size_t(y) * img.width + x) * 3;
+            if (p[0] != p[1]) continue;  // a minimum's marker
+            EXPECT_EQ(int(p[0]), int(std::lround(255.0 * std::sqrt(std::min(1.0, double(m) / img.grey_scale)))));
+            ++checked;
+        }
+    EXPECT_GT(checked, 100);
+    EXPECT_THROW(render_grid_image(clips, opt, 0), InputError);
+}

@@ -57,7 +57,7 @@ bool by_distance(const Transition& x, const Transition& y) {
 }  // namespace
 
 TransitionSearch find_transitions(const std::vector<PointClouds>& clips, const TransitionOptions& o,
-                                  const Progress& progress) {
+                                  const Progress& progress, const TileVisitor& also) {
     const auto t0 = std::chrono::steady_clock::now();
     if (!(o.ratio > 0.0 && o.ratio <= 1.0))
         throw InputError("transitions: the selection ratio must be in (0, 1] (got " + std::to_string(o.ratio) + ")");
@@ -71,6 +71,7 @@ TransitionSearch find_transitions(const std::vector<PointClouds>& clips, const T
     TransitionSearch out;
     std::vector<Transition> found;
     out.grid = for_each_grid_tile(clips, k, o.tile, [&](const GridTile& t) {
+        if (also) also(t);
         const size_t before = found.size();
         tile_local_minima(t, clips[t.clip_a].frames - k + 1, clips[t.clip_b].frames - k + 1, k, gap, found);
         if (o.threshold > 0) {

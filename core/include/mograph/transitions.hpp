@@ -46,8 +46,9 @@ struct TransitionSearch {
 // frame_a, clip_b, frame_b). Both lists are sorted by (clip_a, frame_a, clip_b, frame_b).
 // Throws InputError on bad clips (check_clips) or options; finding no local minimum below the
 // threshold is not an error: the lists are empty.
+// `also`, if given, sees every grid tile too (with its one-entry halo), e.g. to draw the grid.
 TransitionSearch find_transitions(const std::vector<PointClouds>& clips, const TransitionOptions& options,
-                                  const Progress& progress = {});
+                                  const Progress& progress = {}, const TileVisitor& also = {});
 
 // The local-minimum rule on one tile with a halo of at least 1 (exposed for tests): appends the
 // core entries that are local minima and not trivial.
