@@ -243,7 +243,7 @@ nlohmann::json Session::start_training(const nlohmann::json& spec) {
     q.epsilon = get_or<double>(spec, "epsilon", q.epsilon);
     q.gamma_per_second = get_or<bool>(spec, "gamma_per_second", q.gamma_per_second);
     q.seed = get_or<uint64_t>(spec, "seed", q.seed);
-    check_q_params(q);
+    check_q_params(resolved(q, eo.mode));  // mu, epsilon < 0 mean the mode's defaults
 
     auto env = std::make_unique<Environment>(g, eo);  // throws on dead ends, bad bins ...
     auto learner = std::make_unique<QLearner>(*env, schedule, q);

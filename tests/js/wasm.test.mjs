@@ -1,0 +1,192 @@
+// node --test: the WASM module (web/wasm/mograph.mjs) loads motions, builds graphs, trains and
+// replays, and gives the same Q-table as the native CLI for the same inputs and seed.
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { execFileSync } from 'node:child_process';
+import { existsSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join, resolve } from 'node:path';
+import { loadWasm, mocap, ok, repoRoot } from './load-wasm.mjs';
+
+const M = await loadWasm();
+
+// The walker's graph parameters used by every test here and by the CLI comparison.
+const PARAMS = { fps: 30, window: 1 / 3, ratio: 0.2 };
+
+function frameStats(f) {  // bone lengths over frames: max relative change, and the root's path
+  const J = f.joints;
+  let worst = 0;
+  const len = (fr, j) => {
+    const p = f.parents[j], a = (fr * J + j) * 3, b = (fr * J + p) * 3;
+    return Math.hypot(f.xyz[a] - f.xyz[b], f.xyz[a + 1] - f.xyz[b + 1], f.xyz[a + 2] - f.xyz[b + 2]);
+  };
+  for (let j = 1; j < J; j++) {
+    const l0 = len(0, j);
+    for (let fr = 1; fr < f.frames; fr++) if (l0 > 1e-3) worst = Math.max(worst, Math.abs(len(fr, j) - l0) / l0);
+  }
+  let path = 0;
+  for (let fr = 1; fr < f.frames; fr++) {
+    const a = fr * J * 3, b = (fr - 1) * J * 3;
+    path += Math.hypot(f.xyz[a] - f.xyz[b], f.xyz[a + 2] - f.xyz[b + 2]);
+  }
+  return { worst, path };
+}
+
+test('the built-in walker loads and its forward kinematics is a rigid skeleton walking 26 m', () => {
+  const s = new M.Session();
+  const r = ok(s.loadWalker());
+  assert.equal(r.motions.length, 1);
+  const m = r.motions[0];
+  // synthetic.hpp: round(20 s * 30 fps) + 1 frames, 21 joints + 5 end sites.
+  assert.equal(m.frames, 601);
+  assert.equal(m.joints, 26);
+  assert.equal(m.fps, 30);
+  const f = ok(s.motionFrames(0));
+  assert.equal(f.xyz.length, 601 * 26 * 3);
+  assert.equal(f.parents[0], -1);
+  const { worst, path } = frameStats(f);
+  assert.ok(worst < 1e-4, `bone length changes by ${worst}`);
+  // 1.3 m/s for 20 s along the figure-8 (the root sways a little on top of that).
+  assert.ok(path > 24 && path < 30, `root path ${path} m`);
+  s.delete();
+});
+
+test('bad calls give readable errors, not crashes', () => {
+  const s = new M.Session();
+  assert.match(s.motionFrames(0).error, /no motion 0/);
+  assert.match(s.buildGraph('{}', null).error, /no motion|load/i);
+  assert.match(s.trainChunk(10).error, /no training/);
+  assert.match(s.startTraining('{"schedule":"exp1"}').error, /graph/);
+  s.addFile('broken.bvh', new TextEncoder().encode('HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 abc\n'));
+  const e = s.loadStaged('');
+  assert.match(e.error, /broken\.bvh:\d+/, 'the error names the file and the line');
+  assert.match(s.startTraining('not json').error, /malformed JSON/);
+  ok(s.loadWalker());  // and the session still works
+  assert.match(s.rollout('10:+x', 1).error, /graph|train/);
+  s.delete();
+});
+
+function buildAndTrain(s, spec) {
+  const progress = [];
+  const summary = ok(s.buildGraph(JSON.stringify(PARAMS), (stage, fraction) => progress.push([stage, fraction])));
+  const start = ok(s.startTraining(JSON.stringify(spec)));
+  let curve = [];
+  for (;;) {
+    const r = ok(s.trainChunk(500));
+    curve = curve.concat(r.returns);
+    if (r.finished) break;
+  }
+  return { summary, start, curve, progress, hash: s.qHash() };
+}
+
+test('walker: build a graph, train exp 1, replay walks toward +x; same seed same Q-table', () => {
+  const a = new M.Session();
+  ok(a.loadWalker());
+  const spec = { schedule: 'exp1', episodes: 2000, mode: 'paper', seed: 7 };
+  const A = buildAndTrain(a, spec);
+  assert.ok(A.summary.nodes > 10 && A.summary.edges > A.summary.nodes, JSON.stringify(A.summary));
+  assert.ok(A.progress.length > 0, 'the graph build reports progress');
+  assert.equal(A.start.episodes, 2000);
+  assert.equal(A.curve.length, 2000);
+  assert.match(A.hash, /^[0-9a-f]{16}$/);
+  // A return sums at most 50 per-step cosines (Eq.4).
+  assert.ok(A.curve.every((r) => Number.isFinite(r) && Math.abs(r) <= 50), 'returns within [-50, 50]');
+  // The greedy replay of a fully trained exp 1 (10000 episodes) walks toward +x.
+  ok(a.startTraining(JSON.stringify({ ...spec, episodes: 0 })));
+  while (!ok(a.trainChunk(2500)).finished);
+  const r = ok(a.rollout('150:+x', 1));
+  const J = r.frames.joints, last = (r.frames.frames - 1) * J * 3;
+  const dx = r.frames.xyz[last] - r.frames.xyz[0], dz = r.frames.xyz[last + 2] - r.frames.xyz[2];
+  assert.ok(dx > 8 && Math.abs(dz) < dx / 2, `moved (${dx}, ${dz})`);
+  assert.ok(r.meanReward > 0.7, `mean reward ${r.meanReward}`);
+  assert.equal(r.edge.length, r.frames.frames);
+  assert.match(ok(a.exportBvh()), /^HIERARCHY/);
+
+  const b = new M.Session();
+  ok(b.loadWalker());
+  assert.equal(buildAndTrain(b, spec).hash, A.hash, 'same inputs and seed: same Q-table');
+  const c = new M.Session();
+  ok(c.loadWalker());
+  assert.notEqual(buildAndTrain(c, { ...spec, seed: 8 }).hash, A.hash, 'another seed: another Q-table');
+  for (const s of [a, b, c]) s.delete();
+});
+
+test('walker: steering with the relative-mode policy walks where it is told', () => {
+  const s = new M.Session();
+  ok(s.loadWalker());
+  ok(s.buildGraph(JSON.stringify(PARAMS), null));
+  ok(s.steerReset());
+  // Ask for -z (270 deg) for 80 edges; after the first 10 (the turn) it must walk that way.
+  let x0 = 0, z0 = 0, seg = null;
+  for (let i = 0; i < 80; i++) {
+    seg = ok(s.steerStep((3 * Math.PI) / 2));
+    assert.ok(seg.frames.frames >= 1 && seg.edge.every((e) => e === seg.edge[0]), 'one edge per step');
+    const t = seg.trajectory;
+    if (i === 9) { x0 = t[t.length - 3]; z0 = t[t.length - 1]; }
+  }
+  const t = seg.trajectory;
+  const dx = t[t.length - 3] - x0, dz = t[t.length - 1] - z0;
+  assert.ok(dz < -4 && Math.abs(dx) < -dz / 2, `steps 10..80 moved (${dx}, ${dz})`);
+  s.delete();
+});
+
+test('real data: ASF + AMC of CMU subject 16 loads, builds a graph and trains', (t) => {
+  const asf = mocap(t, 'cmu/asf_amc/16.asf');
+  if (!asf) return;
+  const amc = mocap(t, 'cmu/asf_amc/16_15.amc');
+  const s = new M.Session();
+  s.addFile('16.asf', readFileSync(asf));
+  s.addFile('16_15.amc', readFileSync(amc));
+  const r = ok(s.loadStaged(''));
+  assert.equal(r.motions.length, 1);
+  assert.equal(r.motions[0].frames, 471);  // SOURCES.md: 16_15.amc has 471 frames at 120 Hz
+  assert.equal(r.motions[0].fps, 120);
+  const { summary, curve } = buildAndTrain(s, { schedule: 'exp1', episodes: 500, seed: 1 });
+  assert.ok(summary.nodes > 2, JSON.stringify(summary));
+  assert.equal(curve.length, 500);
+  s.delete();
+});
+
+// ---- native CLI against WASM ------------------------------------------------------------------
+function findCli() {
+  const candidates = [process.env.MOGRAPH_CLI, resolve(repoRoot, 'build/release/mograph')].filter(Boolean);
+  return candidates.find((p) => existsSync(p));
+}
+
+test('the Q-table hash equals the native CLI for the same inputs and seed', (t) => {
+  const cli = findCli();
+  if (!cli) {
+    if (process.env.MOGRAPH_REQUIRE_DATA === '1') throw new Error('native CLI missing (build/release/mograph)');
+    return t.skip('native CLI not built (build/release/mograph); scripts/test builds it first');
+  }
+  const dir = mkdtempSync(join(tmpdir(), 'mograph-hash-'));
+  try {
+    const graph = join(dir, 'walker.graph.json');
+    execFileSync(cli, ['graph', 'build', '--walker', '--fps', '30', '--window', String(1 / 3), '--ratio', '0.2', '-o', graph], { stdio: 'pipe' });
+    const hashOf = (extra) => {
+      const out = execFileSync(cli, ['train', graph, '--preset', 'exp1', '--episodes', '2000', '--seed', '7', '-q',
+        '-o', join(dir, 'policy.json'), ...extra], { encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'] });
+      const m = out.match(/Q-table hash ([0-9a-f]{16})/);
+      assert.ok(m, `no hash in: ${out}`);
+      return m[1];
+    };
+    for (const mode of ['paper', 'relative']) {
+      const native = hashOf(['--mode', mode]);
+      const spec = { schedule: 'exp1', episodes: 2000, mode, seed: 7 };
+      // The CLI's graph file trained in WASM: the learner alone, native against WASM.
+      const s = new M.Session();
+      ok(s.loadGraph(readFileSync(graph), 'walker.graph.json'));
+      ok(s.startTraining(JSON.stringify(spec)));
+      while (!ok(s.trainChunk(300)).finished);
+      assert.equal(s.qHash(), native, `${mode}: native graph, WASM learner`);
+      // The whole pipeline in WASM: graph built in WASM from the walker, then trained.
+      const w = new M.Session();
+      ok(w.loadWalker());
+      assert.equal(buildAndTrain(w, spec).hash, native, `${mode}: WASM graph and learner`);
+      s.delete();
+      w.delete();
+    }
+  } finally {
+    rmSync(dir, { recursive: true, force: true });
+  }
+});
