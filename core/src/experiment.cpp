@@ -153,6 +153,21 @@ ExperimentRun run_experiment(const MotionGraph& g, const std::string& experiment
     m["replay"] = replay_metrics(r, replay);
     m["replay"]["start_node"] = ro.start_node;
 
+    // What a training episode sees, without exploration: greedy episodes of max_steps steps from
+    // every node (its own pose), one per trained direction; the mean reward per direction.
+    nlohmann::json greedy = nlohmann::json::array();
+    for (double a : training.directions()) {
+        Schedule one = parse_replay_schedule(std::to_string(opt.q.max_steps) + ":" + direction_label(a));
+        double sum = 0;
+        for (int n = 0; n < g.node_count(); ++n) {
+            RolloutOptions o;
+            o.start_node = n;
+            sum += mean_reward(rollout(env, policy, one, o));
+        }
+        greedy.push_back({{"direction", direction_label(a)}, {"mean_reward", sum / g.node_count()}});
+    }
+    m["greedy_episodes_all_starts"] = greedy;
+
     if (mode == StateMode::Relative) {
         ViParams vp;
         vp.gamma = opt.q.gamma;
@@ -295,7 +310,11 @@ std::string experiment_index_html(const ExperimentReport& rep) {
         std::string per;
         for (const auto& d : m["replay"]["per_direction"])
             per += (per.empty() ? "" : ", ") + d.value("direction", "") + " " + fmt(d["mean_reward"]);
-        h += per + "); Q-table hash <code>" + r.q_hash + "</code>; <a href=\"" + r.id + "/metrics.json\">metrics.json</a></p>\n";
+        std::string eps;
+        for (const auto& d : m["greedy_episodes_all_starts"])
+            eps += (eps.empty() ? "" : ", ") + d.value("direction", "") + " " + fmt(d["mean_reward"]);
+        h += per + "); greedy " + std::to_string(m["training"].value("steps_per_episode", 0)) +
+             "-step episodes from every node: " + eps + "; Q-table hash <code>" + r.q_hash + "</code>; <a href=\"" + r.id + "/metrics.json\">metrics.json</a></p>\n";
         h += "<div class=\"figs\"><img src=\"" + r.id + "/episode_first.svg\" alt=\"episode 1\"><img src=\"" + r.id +
              "/episode_last.svg\" alt=\"last episode\"><img src=\"" + r.id + "/replay.svg\" alt=\"greedy replay\"><img src=\"" +
              r.id + "/learning_curve.svg\" alt=\"learning curve\"></div></div>\n";
