@@ -380,12 +380,24 @@ void App::install(httplib::Server& srv) {
 
 // ---- HttpServer --------------------------------------------------------------------------------
 
+// Debian's httplib 0.11 listens with a backlog of 5: a burst of new connections overflows it, and
+// the kernel drops handshakes (clients then stall for a second or fail to read a reply). Linux
+// lets listen() be called again on the bound socket to widen the queue; svr_sock_ is protected.
+struct WideBacklogServer : httplib::Server {
+    void widen_backlog(int n) {
+        if (svr_sock_ != INVALID_SOCKET) ::listen(svr_sock_, n);
+    }
+};
+
 HttpServer::HttpServer(ServerOptions options)
-    : app_(std::make_unique<App>(std::move(options))), srv_(std::make_unique<httplib::Server>()) {
+    : app_(std::make_unique<App>(std::move(options))), srv_(std::make_unique<WideBacklogServer>()) {
     const ServerOptions& o = app_->options();
     int threads = std::max(2, o.http_threads);
     srv_->new_task_queue = [threads] { return new httplib::ThreadPool(size_t(threads)); };
     srv_->set_payload_max_length(size_t(o.max_upload));
+    // httplib writes a reply's headers and body separately: without NODELAY, Nagle holds the
+    // body until the client's delayed ACK (40 ms per small reply on loopback).
+    srv_->set_tcp_nodelay(true);
     srv_->set_keep_alive_max_count(1000);
     srv_->set_keep_alive_timeout(5);
     srv_->set_default_headers({{"Cross-Origin-Opener-Policy", "same-origin"},     // crossOriginIsolated:
@@ -401,6 +413,7 @@ int HttpServer::start() {
     const ServerOptions& o = app_->options();
     port_ = o.port == 0 ? srv_->bind_to_any_port(o.host) : (srv_->bind_to_port(o.host, o.port) ? o.port : -1);
     if (port_ <= 0) throw InputError("cannot listen on " + o.host + ":" + std::to_string(o.port));
+    static_cast<WideBacklogServer&>(*srv_).widen_backlog(1024);
     bound_ = true;
     thread_ = std::thread([this] { srv_->listen_after_bind(); });
     return port_;
@@ -410,6 +423,7 @@ void HttpServer::run() {
     const ServerOptions& o = app_->options();
     port_ = o.port == 0 ? srv_->bind_to_any_port(o.host) : (srv_->bind_to_port(o.host, o.port) ? o.port : -1);
     if (port_ <= 0) throw InputError("cannot listen on " + o.host + ":" + std::to_string(o.port));
+    static_cast<WideBacklogServer&>(*srv_).widen_backlog(1024);
     bound_ = true;
     std::printf("serving on http://%s:%d/\n", o.host.c_str(), port_);
     std::fflush(stdout);

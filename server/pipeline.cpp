@@ -102,6 +102,7 @@ json normalize_policy_spec(const json& body) {
     q.epsilon = number_field(p, "epsilon", d.epsilon, "params");
     if (p.contains("gamma_per_second") && !p["gamma_per_second"].is_boolean()) throw InputError("params.gamma_per_second must be true or false");
     q.gamma_per_second = p.value("gamma_per_second", d.gamma_per_second);
+    q = resolved(q, mode);  // the mode's defaults for mu and epsilon, so ids hash real values
     check_q_params(q);
     if (s.total() * q.max_steps > 2e9) throw InputError("episodes x max_steps is too large for one training job");
     json np = {{"max_steps", q.max_steps}, {"mu", q.mu}, {"gamma", q.gamma}, {"epsilon", q.epsilon}, {"gamma_per_second", q.gamma_per_second}};

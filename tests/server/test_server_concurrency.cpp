@@ -35,11 +35,14 @@ void run_all(int port, const std::vector<Req>& reqs, int threads, Outcome& out) 
             c.set_read_timeout(30);
             for (size_t i; (i = next++) < reqs.size();) {
                 const Req& q = reqs[i];
+                auto t0 = std::chrono::steady_clock::now();
                 auto r = q.method == "GET" ? c.Get(q.path.c_str()) : c.Post(q.path.c_str(), q.body, "application/json");
+                double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
                 std::lock_guard<std::mutex> lock(out.mutex);
                 if (!r || !q.ok.count(r->status)) {
                     ++out.errors;
-                    out.messages.push_back(q.method + " " + q.path + " -> " + (r ? std::to_string(r->status) + " " + r->body : httplib::to_string(r.error())));
+                    out.messages.push_back(q.method + " " + q.path + " -> " + (r ? std::to_string(r->status) + " " + r->body : httplib::to_string(r.error())) +
+                                           " after " + std::to_string(ms) + " ms");
                     continue;
                 }
                 if (!q.cls.empty()) out.ids[q.cls].insert(json::parse(r->body).value("id", "?"));
