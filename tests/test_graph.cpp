@@ -370,3 +370,20 @@ TEST(GraphCli, EmptyGraphAndBadFilesAreClearErrors) {
     EXPECT_EQ(run("synthesize " + dir + "junk.json -o " + dir + "x.bvh", out), 2) << out;
     EXPECT_NE(out.find("junk.json: version: unsupported format version 3"), std::string::npos) << out;
 }
+
+TEST(Graph, BlendLongerThanTheWindow) {
+    GraphParams p;
+    p.blend_seconds = 0.5;  // 15 frames, the window stays 10
+    GraphBuildReport r;
+    MotionGraph g = build_motion_graph({walker()}, p, {}, &r);
+    EXPECT_EQ(r.blend_frames, 15);
+    ASSERT_GT(r.transition_edges_after, 0);
+    for (const GraphEdge& e : g.edges)
+        if (e.kind == EdgeKind::Transition) {
+            EXPECT_EQ(e.frames, 15);
+            EXPECT_EQ(e.b_last - e.b_first, 14);
+            EXPECT_EQ(g.nodes[e.to].frame, e.b_last);
+        }
+    EXPECT_NO_THROW(validate_graph(g, "blend"));
+    EXPECT_NO_THROW(graph_from_binary(graph_to_binary(g), "blend.bin"));
+}

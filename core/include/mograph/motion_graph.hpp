@@ -26,7 +26,8 @@ struct GraphParams {
 // aligns e2 by Eq.1 between those two frames and plays the shared frame once.
 // Transition (Kovar): the grid entry D(a, i, b, j) compares clip a's frames [i, i+k-1] with clip
 // b's frames [j-k+1, j]; the edge goes from node (a, i) to node (b, j) and plays k frames blended
-// with alpha(p) (Eq.3): frame 0 is pure a[i], frame k-1 is pure (aligned) b[j].
+// with alpha(p) (Eq.3): frame 0 is pure a[i], frame k-1 is pure (aligned) b[j]. (With
+// blend_seconds set, the edge plays blend_frames() frames a[i, i+kb-1] into b[j-kb+1, j] instead.)
 struct GraphNode {
     int clip = 0;                  // index into MotionGraph::clips
     int frame = 0;                 // frame of that clip where a choice can be made
