@@ -89,6 +89,31 @@ public:
             return json_val(s_.build_graph(parse(params), p));
         });
     }
+    val gridImage(int max_size) {
+        return guarded([&] {
+            mograph::Session::GridPicture g = s_.grid_image(max_size);
+            val o = val::object();
+            std::vector<uint8_t> png(g.png.begin(), g.png.end());
+            o.set("png", typed_copy("Uint8Array", png));
+            o.set("width", g.width);
+            o.set("height", g.height);
+            o.set("block", g.block);
+            o.set("window", g.window);
+            o.set("greyScale", g.grey_scale);
+            o.set("localMinima", g.local_minima);
+            o.set("selected", g.selected);
+            o.set("distances", typed_copy("Float32Array", g.distance));
+            o.set("exact", typed_copy("Uint8Array", g.exact));
+            o.set("rowClip", typed_copy("Int32Array", g.row_clip));
+            o.set("rowFrame", typed_copy("Int32Array", g.row_frame));
+            o.set("colClip", typed_copy("Int32Array", g.col_clip));
+            o.set("colFrame", typed_copy("Int32Array", g.col_frame));
+            val names = val::array();
+            for (const auto& n : g.clip_names) names.call<void>("push", n);
+            o.set("clipNames", names);
+            return o;
+        });
+    }
     val graphSummary() { return guarded([&] { return json_val(s_.graph_summary()); }); }
     val graphView() { return guarded([&] { return json_val(s_.graph_view_json()); }); }
     val graphJson() { return guarded([&] { return val(s_.graph_json()); }); }
@@ -153,6 +178,7 @@ EMSCRIPTEN_BINDINGS(mograph) {
         .function("qHash", &JsSession::qHash)
         .function("valueIteration", &JsSession::valueIteration)
         .function("buildGraph", &JsSession::buildGraph)
+        .function("gridImage", &JsSession::gridImage)
         .function("graphSummary", &JsSession::graphSummary)
         .function("graphView", &JsSession::graphView)
         .function("graphJson", &JsSession::graphJson)

@@ -40,7 +40,7 @@ const gridView = new GridView($('grid-canvas'), $('grid-note'));
 const trainRows = new RowsEditor($('train-rows'), $('train-add'), { amountLabel: 'episodes', defaultAmount: 1000 });
 const replayRows = new RowsEditor($('replay-rows'), $('replay-add'), { amountLabel: 'steps', defaultAmount: 20 });
 trainRows.setRows(PRESETS['exp1']);
-replayRows.setRows([[40, '+x']]);
+replayRows.setRows([[150, '+x']]);
 
 const worker = new WorkerClient(new URL('./worker.js', import.meta.url));
 worker.onFatal = (e) => { status.error = e.message; reportError(e); setStatus('the WASM module failed'); };
@@ -145,7 +145,7 @@ $('build-button').onclick = () => job('building', buildGraph);
 for (const b of document.querySelectorAll('[data-preset]')) b.onclick = () => {
   const rows = PRESETS[b.dataset.preset];
   trainRows.setRows(rows);
-  replayRows.setRows(rows.length === 1 ? [[40, rows[0][1]]] : rows.map(([, d]) => [12, d]));
+  replayRows.setRows(rows.length === 1 ? [[150, rows[0][1]]] : rows.map(([, d]) => [60, d]));
 };
 
 async function train() {

@@ -11,6 +11,8 @@
 #include "mograph/environment.hpp"
 #include "mograph/graph_build.hpp"
 #include "mograph/graph_io.hpp"
+#include "mograph/grid_image.hpp"
+#include "mograph/point_clouds.hpp"
 #include "mograph/policy.hpp"
 #include "mograph/q_learning.hpp"
 #include "mograph/rollout.hpp"
@@ -136,14 +138,6 @@ struct Session::Impl {
     std::vector<Motion> motions;
     std::unique_ptr<MotionGraph> graph;
     nlohmann::json build_report = nlohmann::json::object();  // timings and sizes of the last build
-    // The last build's distance-grid image, and the distance under each of its pixels.
-    struct Grid {
-        std::string png;
-        int width = 0, height = 0;
-        double cell = 1;  // frames per pixel
-        std::vector<float> distance;
-        nlohmann::json clips = nlohmann::json::array();
-    } grid;
 
     // Learning: the environment the learner and the policy were made for (it points into graph).
     std::unique_ptr<Environment> env;
@@ -454,7 +448,6 @@ nlohmann::json Session::build_graph(const nlohmann::json& params, const Progress
     impl_->drop_graph();
     impl_->graph = std::move(g);
     impl_->build_report = report_json(report, seconds);
-    impl_->grid = {};
     return graph_summary();
 }
 
@@ -500,8 +493,58 @@ nlohmann::json Session::load_graph(const std::string& bytes, const std::string& 
     impl_->motions = std::move(clips);
     impl_->graph = std::move(g);
     impl_->build_report = nlohmann::json::object({{"source", name}});
-    impl_->grid = {};
     return graph_summary();
+}
+
+}  // namespace mograph
+
+namespace mograph {
+
+// ---- distance grid picture ------------------------------------------------------------------
+
+Session::GridPicture Session::grid_image(int max_size, const Progress& progress) {
+    const MotionGraph& g = impl_->need_graph();
+    if (max_size < 16 || max_size > 4096) throw InputError("grid image size must be 16..4096 pixels");
+    std::vector<PointClouds> clouds;
+    for (const Motion& m : g.clips) clouds.push_back(motion_points(m));
+    TransitionOptions o;  // the build's own parameters, so the picture shows this graph's choices
+    o.window = std::max(1, int(std::lround(g.params.window_seconds * g.params.fps)));
+    if (impl_->build_report.contains("window_frames")) o.window = impl_->build_report["window_frames"].get<int>();
+    o.ratio = g.params.ratio;
+    o.threshold = g.params.threshold;
+    o.min_gap = g.params.min_clip_gap_frames;
+    GridImage img = render_grid_image(clouds, o, max_size, progress);
+
+    GridPicture out;
+    out.png = encode_png(img);
+    out.width = img.width;
+    out.height = img.height;
+    out.block = img.block;
+    out.window = img.window;
+    out.grey_scale = img.grey_scale;
+    out.local_minima = int(img.search.local_minima.size());
+    out.selected = int(img.search.selected.size());
+    out.row_clip = img.row_clip;
+    out.row_frame = img.row_frame;
+    out.col_clip = img.col_clip;
+    out.col_frame = img.col_frame;
+    for (const Motion& m : g.clips) out.clip_names.push_back(m.name);
+    const size_t n = size_t(img.width) * size_t(img.height);
+    out.distance.resize(n);
+    out.exact.assign(n, 0);
+    for (size_t p = 0; p < n; ++p) {  // grey = 255 sqrt(d / grey_scale), so d = (grey/255)^2 grey_scale
+        const double v = img.rgb[3 * p] / 255.0;
+        out.distance[p] = float(v * v * img.grey_scale);
+    }
+    for (const auto* list : {&img.search.local_minima, &img.search.selected})
+        for (const Transition& t : *list) {
+            int y = img.pixel_row(t.clip_a, t.frame_a), x = img.pixel_col(t.clip_b, t.frame_b);
+            if (y < 0 || x < 0) continue;
+            size_t p = size_t(y) * size_t(img.width) + size_t(x);
+            out.distance[p] = float(t.distance);
+            out.exact[p] = 1;
+        }
+    return out;
 }
 
 }  // namespace mograph

@@ -39,10 +39,20 @@ export class Curve {
     this.dirty = true;
   }
 
-  // Called once per animation frame: redraws at most then.
+  // Called once per animation frame: redraws at most then. Long runs are drawn as at most
+  // ~1500 buckets (mean of the returns in each), so a redraw stays cheap.
   draw() {
     if (!this.dirty) return;
     this.dirty = false;
-    this.plot.setData([this.x, this.y, this.mean]);
+    const n = this.x.length, per = Math.max(1, Math.ceil(n / 1500));
+    if (per === 1) return this.plot.setData([this.x, this.y, this.mean]);
+    const x = [], y = [], m = [];
+    for (let i = 0; i < n; i += per) {
+      const j = Math.min(n, i + per);
+      let s = 0;
+      for (let k = i; k < j; k++) s += this.y[k];
+      x.push(this.x[j - 1]); y.push(s / (j - i)); m.push(this.mean[j - 1]);
+    }
+    this.plot.setData([x, y, m]);
   }
 }

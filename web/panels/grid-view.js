@@ -14,8 +14,8 @@ export class GridView {
     canvas.addEventListener('mouseleave', () => { this.tip.hidden = true; });
   }
 
-  // grid: {png: Uint8Array, width, height, distances: Float32Array (width*height),
-  //        frames: N, cell, clips: [{name, first, frames}]}
+  // grid (Session::GridPicture): {png, width, height, block, window, distances, exact,
+  //   rowClip, rowFrame, colClip, colFrame, clipNames, localMinima, selected}
   async setGrid(grid) {
     this.grid = grid;
     const bmp = await createImageBitmap(new Blob([grid.png], { type: 'image/png' }));
@@ -23,18 +23,19 @@ export class GridView {
     this.canvas.height = bmp.height;
     this.g.imageSmoothingEnabled = false;
     this.g.drawImage(bmp, 0, 0);
+    this.note.textContent = `${grid.localMinima} local minima (green), ${grid.selected} selected (red); ` +
+      `window ${grid.window} frames${grid.block > 1 ? `, ${grid.block}×${grid.block} entries per pixel` : ''}`;
   }
 
-  // Pixel (px, py) -> {a, b, d}: row frame a, column frame b (global frame indices split by clip).
+  // Pixel (px, py) -> the frame pair and its distance. Rows are window starts of clip a, columns
+  // window ends of clip b (the transition goes from a's row frame to b's column frame).
   lookup(px, py) {
     const gr = this.grid;
     if (!gr || px < 0 || py < 0 || px >= gr.width || py >= gr.height) return null;
-    const frameOf = (p) => {
-      const f = Math.floor(p * gr.cell);
-      const clip = gr.clips.find((c) => f >= c.first && f < c.first + c.frames) ?? gr.clips[gr.clips.length - 1];
-      return { clip: clip?.name ?? '', frame: f - (clip?.first ?? 0) };
-    };
-    return { row: frameOf(py), col: frameOf(px), d: gr.distances[py * gr.width + px] };
+    const p = py * gr.width + px;
+    return { row: { clip: gr.clipNames[gr.rowClip[py]], frame: gr.rowFrame[py] },
+             col: { clip: gr.clipNames[gr.colClip[px]], frame: gr.colFrame[px] },
+             d: gr.distances[p], exact: gr.exact[p] === 1 };
   }
 
   #hover(e) {
@@ -44,8 +45,9 @@ export class GridView {
     const py = Math.floor(((e.clientY - r.top) / r.height) * this.grid.height);
     const hit = this.lookup(px, py);
     if (!hit) { this.tip.hidden = true; return; }
-    const name = (c) => (this.grid.clips.length > 1 ? `${c.clip} ` : '') + `frame ${c.frame}`;
-    this.tip.textContent = `${name(hit.row)} ↔ ${name(hit.col)} · D = ${Number.isFinite(hit.d) ? hit.d.toFixed(3) : '—'}`;
+    const name = (c) => (this.grid.clipNames.length > 1 ? `${c.clip} ` : '') + `frame ${c.frame}`;
+    this.tip.textContent = `${name(hit.row)} → ${name(hit.col)} · D ${hit.exact ? '=' : '≈'} ${Number.isFinite(hit.d) ? hit.d.toFixed(3) : '—'}` +
+      (hit.exact ? ' (local minimum)' : '');
     this.tip.style.left = `${e.clientX + 12}px`;
     this.tip.style.top = `${e.clientY + 12}px`;
     this.tip.hidden = false;

@@ -76,13 +76,26 @@ public:
     // The motions become the graph's clips. Returns graph_summary().
     nlohmann::json load_graph(const std::string& bytes, const std::string& name = "<graph>");
 
-    // The distance-grid image (Fig.1 colours) of the last build, at most max_size pixels a side.
-    // grid_info() says how pixels map to frame pairs: {width, height, frames, clips:[{name,
-    // first, frames}], cell (frames per pixel)}; grid_distance(row, col) gives the distance at a
-    // pixel (NaN outside).
-    std::string grid_png(int max_size);
-    nlohmann::json grid_info() const;
-    double grid_distance(int px, int py) const;
+    // The distance-grid picture (the seed's Fig.1: grey distances, local minima green, selected
+    // transitions red) of the current graph's clips and parameters, at most max_size pixels a
+    // side, with the mapping from pixels to frame pairs and distances for hovering.
+    struct GridPicture {
+        std::string png;
+        int width = 0, height = 0;
+        int block = 1;                   // grid entries per pixel along each axis
+        int window = 0;                  // frames per window
+        double grey_scale = 0;           // distance drawn white
+        int local_minima = 0, selected = 0;
+        // Per pixel: the distance (exact at marked minima, else read back from the grey level:
+        // the block's minimum, quantised) and whether it is exact.
+        std::vector<float> distance;
+        std::vector<uint8_t> exact;
+        // Pixel row y: clip row_clip[y], window start frame row_frame[y]; column x: clip
+        // col_clip[x], window end frame col_frame[x] (frames at the graph's fps).
+        std::vector<int> row_clip, row_frame, col_clip, col_frame;
+        std::vector<std::string> clip_names;
+    };
+    GridPicture grid_image(int max_size, const Progress& progress = {});
 
     // ---- learning --------------------------------------------------------------------------
     // spec: {schedule: "exp1" | "2500:+x,2500:+z" ..., mode: "paper" | "relative", seed,

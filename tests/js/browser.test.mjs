@@ -1,0 +1,196 @@
+// Playwright in headless Chromium: the page as a person uses it. Screenshots of every panel go to
+// build/screenshots/.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { mkdirSync, readFileSync } from 'node:fs';
+import { resolve } from 'node:path';
+import { launch } from './browser.mjs';
+import { startStaticServer } from './static-server.mjs';
+import { mocap, repoRoot } from './load-wasm.mjs';
+
+const shots = resolve(repoRoot, 'build/screenshots');
+mkdirSync(shots, { recursive: true });
+let server, browser, page, base;
+const pageErrors = [];
+
+before(async () => {
+  ({ server, url: base } = await startStaticServer(resolve(repoRoot, 'web')));
+  browser = await launch();
+  page = await browser.newPage({ viewport: { width: 1440, height: 980 } });
+  page.on('pageerror', (e) => pageErrors.push(e.message));
+  await page.goto(base);
+  await page.waitForFunction(() => window.appStatus?.ready || window.appStatus?.error, null, { timeout: 60000 });
+});
+
+after(async () => {
+  await browser?.close();
+  server?.close();
+});
+
+const status = () => page.evaluate(() => JSON.parse(JSON.stringify(window.appStatus)));
+const idle = () => page.waitForFunction(() => !window.appStatus.busy, null, { timeout: 120000 });
+
+// Pixels that differ between two screenshots of the same region.
+async function differingPixels(pngA, pngB, tol = 24) {
+  return page.evaluate(async ([a, b, tol]) => {
+    const decode = async (b64) => {
+      const img = new Image();
+      img.src = 'data:image/png;base64,' + b64;
+      await img.decode();
+      const g = new OffscreenCanvas(img.width, img.height).getContext('2d');
+      g.drawImage(img, 0, 0);
+      return g.getImageData(0, 0, img.width, img.height).data;
+    };
+    const [da, db] = [await decode(a), await decode(b)];
+    let n = 0;
+    for (let i = 0; i < da.length; i += 4) if ([0, 1, 2].some((k) => Math.abs(da[i + k] - db[i + k]) > tol)) n++;
+    return n;
+  }, [pngA.toString('base64'), pngB.toString('base64'), tol]);
+}
+
+// Pixels of a canvas that are not its background (read back inside the page).
+const inkedPixels = (selector) => page.evaluate((sel) => {
+  const c = document.querySelector(sel);
+  const g = new OffscreenCanvas(c.width, c.height).getContext('2d');
+  g.drawImage(c, 0, 0);
+  const d = g.getImageData(0, 0, c.width, c.height).data;
+  let n = 0;
+  for (let i = 0; i < d.length; i += 4) if (d[i + 3] > 0 && (d[i] < 200 || d[i + 1] < 200 || d[i + 2] < 200)) n++;
+  return n;
+}, selector);
+
+test('the page loads with a WebGL context and the walker, graph and grid', async () => {
+  const s = await status();
+  assert.equal(s.error, null, `fatal error: ${s.error}`);
+  assert.ok(s.ready, 'appStatus.ready');
+  assert.ok(s.webgl >= 1, `webgl ${s.webgl}`);
+  assert.equal(s.motions[0].name, 'walker');
+  assert.ok(s.graph && s.graph.nodes > 0, `graph ${JSON.stringify(s.graph)}`);
+  assert.deepEqual(pageErrors, []);
+  assert.ok((await inkedPixels('#grid-canvas')) > 1000, 'the distance grid is drawn');
+  await page.waitForTimeout(500);  // let d3-force settle a little
+  assert.ok((await inkedPixels('#graph-canvas')) > 300, 'the graph is drawn');
+  await page.locator('#graph-panel').screenshot({ path: `${shots}/graph.png` });
+  await page.locator('#grid-panel').screenshot({ path: `${shots}/grid.png` });
+  await page.locator('#data-panel').screenshot({ path: `${shots}/data.png` });
+});
+
+test('the skeleton is drawn (screenshot pixels with and without it)', async () => {
+  await page.evaluate(() => { window.app.playback.pause(); });
+  await page.waitForTimeout(100);
+  const view = page.locator('#view3d');
+  const withSkeleton = await view.screenshot();
+  await page.evaluate(() => { const v = window.app.view; v.bones.visible = v.joints.visible = v.boneMeshes.visible = false; });
+  await page.waitForTimeout(100);
+  const without = await view.screenshot();
+  await page.evaluate(() => { const v = window.app.view; v.bones.visible = v.joints.visible = v.boneMeshes.visible = true; window.app.playback.play(); });
+  const n = await differingPixels(withSkeleton, without);
+  assert.ok(n > 1500, `only ${n} skeleton pixels`);
+  await page.locator('#view-panel').screenshot({ path: `${shots}/view3d.png` });
+});
+
+test('training exp 1 with 2000 episodes fills the learning curve while the page keeps animating', async () => {
+  await page.click('[data-preset="exp1"]');
+  await page.fill('#train-rows tr:first-child input[type=number]', '2000');
+  const raf0 = (await status()).rafCount;
+  const t0 = Date.now();
+  await page.click('#train-button');
+  await page.waitForFunction(() => window.appStatus.training && !window.appStatus.training.running && !window.appStatus.busy, null, { timeout: 120000 });
+  const ms = Date.now() - t0;
+  const s = await status();
+  assert.equal(s.errors, 0, `error: ${s.lastError}`);
+  assert.equal(s.training.done, 2000);
+  assert.equal(s.curvePoints, 2000);
+  assert.match(s.hash, /^[0-9a-f]{16}$/);
+  const rafs = s.rafCount - raf0;
+  assert.ok(rafs >= Math.min(5, ms / 100), `${rafs} animation frames in ${ms} ms of training`);
+  assert.ok((await inkedPixels('#curve canvas')) > 500, 'the curve is drawn');
+  await page.locator('#curve-panel').screenshot({ path: `${shots}/curve.png` });
+  await page.locator('#schedule-panel').screenshot({ path: `${shots}/schedule.png` });
+});
+
+test('after exp 1 (10000 episodes) the replay moves the root toward +x', async () => {
+  // Relative mode: its state holds the target's angle to the heading, so the greedy policy
+  // turns toward +x from wherever the replay starts (paper mode depends on the seed here).
+  await page.click('[data-preset="exp1"]');  // 10000 episodes; replay 150 steps toward +x
+  await page.selectOption('#t-mode', 'relative');
+  await page.fill('#t-seed', '1');
+  await page.click('#train-button');
+  await page.waitForFunction(() => window.appStatus.training?.done === 10000 && !window.appStatus.busy, null, { timeout: 120000 });
+  const s = await status();
+  assert.equal(s.errors, 0, `error: ${s.lastError}`);
+  const r = s.replay;
+  assert.ok(r, 'a replay ran');
+  const dx = r.endX - r.startX, dz = r.endZ - r.startZ;
+  assert.ok(dx > 5 && Math.abs(dz) < dx / 2, `root moved (${dx.toFixed(2)}, ${dz.toFixed(2)})`);
+  await page.waitForTimeout(1500);
+  await page.locator('#view-panel').screenshot({ path: `${shots}/replay.png` });
+  await page.locator('#replay-panel').screenshot({ path: `${shots}/replay-panel.png` });
+  await page.locator('#playback-panel').screenshot({ path: `${shots}/playback.png` });
+  await page.locator('#graph-panel').screenshot({ path: `${shots}/graph-playing.png` });
+  await page.screenshot({ path: `${shots}/page-after-training.png` });
+  console.log(`# in the browser: graph ${s.graph.seconds.toFixed(3)} s, 10000 episodes ${s.training.seconds.toFixed(3)} s`);
+});
+
+test('a long training run keeps requestAnimationFrame going', async () => {
+  // Software WebGL on a busy 2-core machine draws only a few frames a second, so compare the
+  // animation rate while training with the rate just before.
+  const rate = async (ms) => {
+    const a = await status();
+    await page.waitForTimeout(ms);
+    const b = await status();
+    return { frames: b.rafCount - a.rafCount, done: [a.training?.done, b.training?.done] };
+  };
+  const idle = await rate(1500);
+  await page.fill('#train-rows tr:first-child input[type=number]', '300000');
+  await page.click('#train-button');
+  await page.waitForFunction(() => window.appStatus.training?.running && window.appStatus.training.done > 0, null, { timeout: 30000 });
+  const busy = await rate(1500);
+  const stillRunning = (await status()).training.running;
+  await page.click('#cancel-button');
+  await page.waitForFunction(() => !window.appStatus.busy, null, { timeout: 120000 });
+  assert.ok(stillRunning, 'the run was still going while we measured');
+  assert.ok(busy.done[1] > busy.done[0], `training progressed meanwhile: ${busy.done}`);
+  assert.ok(busy.frames >= Math.max(2, idle.frames / 3), `rAF frames in 1.5 s: ${idle.frames} idle, ${busy.frames} training`);
+  console.log(`# rAF frames per 1.5 s: idle ${idle.frames}, while training ${busy.frames}`);
+  const s = await status();
+  assert.equal(s.errors, 0, `error: ${s.lastError}`);
+  assert.ok(s.training.cancelled, 'Stop cancelled the run');
+  await page.fill('#train-rows tr:first-child input[type=number]', '2000');
+});
+
+test('uploading a malformed file shows an error and the app keeps working', async () => {
+  const errorsBefore = (await status()).errors;
+  await page.setInputFiles('#file-input', [{ name: 'broken.bvh', mimeType: 'text/plain',
+    buffer: Buffer.from('HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 zero\n  CHANNELS 6 Xposition\n') }]);
+  await page.waitForFunction((n) => window.appStatus.errors > n, errorsBefore, { timeout: 30000 });
+  await idle();
+  const s = await status();
+  assert.match(s.lastError, /broken\.bvh/);
+  assert.ok(await page.locator('.message', { hasText: 'broken.bvh' }).isVisible(), 'the message is on the page');
+  await page.screenshot({ path: `${shots}/error.png` });
+  assert.equal(s.motions[0].name, 'walker', 'the old data stays');
+  // Still works: replay again.
+  await page.click('#replay-button');
+  await idle();
+  assert.equal((await status()).errors, s.errors);
+});
+
+test('uploading a real ASF + AMC from ../shared/mocap works', async (t) => {
+  const asf = mocap(t, 'cmu/asf_amc/16.asf');
+  if (!asf) return;
+  const amc = mocap(t, 'cmu/asf_amc/16_15.amc');
+  const errorsBefore = (await status()).errors;
+  // Given in the "wrong" order: the page puts the ASF first.
+  await page.setInputFiles('#file-input', [amc, asf]);
+  await page.waitForFunction(() => window.appStatus.motions?.[0]?.name !== 'walker' || window.appStatus.errors, null, { timeout: 60000 });
+  await idle();
+  const s = await status();
+  assert.equal(s.errors, errorsBefore, `error: ${s.lastError}`);
+  assert.equal(s.motions.length, 1);
+  assert.equal(s.motions[0].frames, 471);
+  assert.ok(s.graph && s.graph.nodes > 2, `graph ${JSON.stringify(s.graph)}`);
+  await page.waitForTimeout(500);
+  await page.screenshot({ path: `${shots}/amc-page.png` });
+  await page.locator('#view-panel').screenshot({ path: `${shots}/amc-view3d.png` });
+});
