@@ -207,6 +207,13 @@ TEST(PaperExperiments, Walker_SynthesizedRolloutFollowsThePoses) {
     }
     std::printf("walker: max |synthesized root - environment pose| = %.2e m over %d steps\n", worst, r.steps());
     EXPECT_LT(worst, 1e-3);
+    // The figures' frame-by-frame path is the synthesized root, frame for frame.
+    std::vector<Pose> dense = dense_path(env, r.poses.front(), r.edges);
+    ASSERT_EQ(int(dense.size()), m.frames());
+    double dworst = 0;
+    for (int f = 0; f < m.frames(); ++f)
+        dworst = std::max(dworst, std::hypot(m.root_position[f].x() - dense[f].x, m.root_position[f].z() - dense[f].z));
+    EXPECT_LT(dworst, 1e-3);
 }
 
 TEST(PaperExperiments, Cmu16Walks_RelativeMode) {

@@ -185,14 +185,26 @@ ExperimentRun run_experiment(const MotionGraph& g, const std::string& experiment
     }
 
     const std::string what = experiment + ", ratio " + pct(ratio) + " %, " + mode_name(mode) + " mode";
+    // Figures follow the root frame by frame (dense_path), coloured by the replay segment.
+    auto figure = [&](const std::vector<Pose>& poses, const std::vector<int>& edges, const std::vector<int>& seg_of_step,
+                      const std::vector<std::string>& labels, const std::string& title) {
+        std::vector<int> step;
+        std::vector<Pose> dense = dense_path(env, poses.front(), edges, &step);
+        std::vector<int> seg(dense.size() > 0 ? dense.size() - 1 : 0, 0);
+        for (size_t k = 0; k + 1 < dense.size(); ++k) {
+            int st = step[k + 1];
+            seg[k] = st < int(seg_of_step.size()) ? seg_of_step[st] : 0;
+        }
+        return trajectory_svg(dense, seg, labels, title);
+    };
     const auto& f = learner.first_episode();
     const auto& l = learner.last_episode();
-    run.svg_first = trajectory_svg(f.poses, std::vector<int>(f.edges.size(), 0), {direction_label(f.target_angle)},
-                                   "episode 1: " + what);
-    run.svg_last = trajectory_svg(l.poses, std::vector<int>(l.edges.size(), 0), {direction_label(l.target_angle)},
-                                  "episode " + std::to_string(l.episode + 1) + ": " + what);
+    run.svg_first = figure(f.poses, f.edges, std::vector<int>(f.edges.size(), 0), {direction_label(f.target_angle)},
+                           "episode 1: " + what);
+    run.svg_last = figure(l.poses, l.edges, std::vector<int>(l.edges.size(), 0), {direction_label(l.target_angle)},
+                          "episode " + std::to_string(l.episode + 1) + ": " + what);
     run.svg_curve = learning_curve_svg(ret, 100, "learning curve: " + what);
-    run.svg_replay = trajectory_svg(r.poses, r.segment, labels_of(replay), "greedy replay: " + what);
+    run.svg_replay = figure(r.poses, r.edges, r.segment, labels_of(replay), "greedy replay: " + what);
     m["run_seconds"] = seconds_since(t0);
     run.metrics = m;
     return run;

@@ -1,9 +1,11 @@
 #include "mograph/rollout.hpp"
 
 #include <cmath>
+#include <map>
 
 #include "mograph/detmath.hpp"
 #include "mograph/error.hpp"
+#include "mograph/kinematics.hpp"
 #include "mograph/rng.hpp"
 #include "mograph/synthesis.hpp"
 
@@ -138,6 +140,41 @@ Motion rollout_motion(const Environment& env, const RolloutResult& r, int start_
     t.x0 = p.x - (c.x * cs + c.z * sn);
     t.z0 = p.z - (-c.x * sn + c.z * cs);
     return synthesize(g, r.edges, t);
+}
+
+std::vector<Pose> dense_path(const Environment& env, const Pose& start, const std::vector<int>& edges,
+                             std::vector<int>* step_of_point) {
+    const MotionGraph& g = env.graph();
+    std::vector<Pose> out{start};
+    if (step_of_point) step_of_point->assign(1, 0);
+    std::map<int, std::vector<std::pair<double, double>>> local;  // edge -> root path in its start heading frame
+    Pose p = start;
+    for (size_t i = 0; i < edges.size(); ++i) {
+        const int e = edges[i];
+        if (!g.clips.empty()) {
+            auto it = local.find(e);
+            if (it == local.end()) {
+                Motion c = edge_clip(g, e);
+                std::vector<std::pair<double, double>> path;
+                const double y0 = yaw_of(c.rot(0, 0)), cs = det::cos(y0), sn = det::sin(y0);
+                for (int f = 1; f + 1 < c.frames(); ++f) {
+                    double wx = c.root_position[f].x() - c.root_position[0].x();
+                    double wz = c.root_position[f].z() - c.root_position[0].z();
+                    path.emplace_back(cs * wx - sn * wz, sn * wx + cs * wz);  // R_y(-yaw0)
+                }
+                it = local.emplace(e, std::move(path)).first;
+            }
+            const double cs = det::cos(p.yaw), sn = det::sin(p.yaw);
+            for (const auto& [lx, lz] : it->second) {
+                out.push_back({p.x + cs * lx + sn * lz, p.z - sn * lx + cs * lz, p.yaw});
+                if (step_of_point) step_of_point->push_back(int(i));
+            }
+        }
+        p = env.step(p, e);
+        out.push_back(p);
+        if (step_of_point) step_of_point->push_back(int(i));
+    }
+    return out;
 }
 
 nlohmann::json rollout_to_json(const RolloutResult& r) {

@@ -58,6 +58,12 @@ double angle_difference(double a, double b);
 // start pose is the rollout's poses[0]. Throws InputError when the graph has no clips.
 Motion rollout_motion(const Environment& env, const RolloutResult& r, int start_node);
 
+// The root frame by frame along an edge path that starts at `start` (for figures: edges drawn as
+// the curves they walk, not as chords). step_of_point (optional) gets, per returned pose, the
+// index of the edge it lies on. Without clips the poses at the edge ends are returned.
+std::vector<Pose> dense_path(const Environment& env, const Pose& start, const std::vector<int>& edges,
+                             std::vector<int>* step_of_point = nullptr);
+
 // {edges, x, z, yaw, rewards, segment, target, duration, mean_reward}
 nlohmann::json rollout_to_json(const RolloutResult& r);
 
