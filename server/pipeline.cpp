@@ -241,6 +241,12 @@ std::vector<StoredFile> build_graph_files(const std::vector<DatasetInput>& datas
     for (size_t i = 0; i < g.clips.size(); ++i)  // what the 3D view plays (session.hpp's layout)
         files.push_back({"clip" + std::to_string(i) + ".mgvf", encode_viewer_frames(g.clips[i])});
     files.push_back({"graph", graph_to_binary(g)});
+    // The distance-grid picture (Fig.1 colours) through the same glue the browser uses.
+    {
+        Session s;
+        s.load_graph(files.back().bytes, "graph");
+        files.push_back({"png", s.grid_image(kGridImageSize, progress).png});
+    }
     json summary = graph_summary_json(g);
     int transitions = 0;
     for (const auto& e : g.edges) transitions += e.kind == EdgeKind::Transition;

@@ -15,9 +15,10 @@
 
 namespace mograph::server {
 
-// The distance-grid image (GET /api/graphs/{id}/grid.png) needs core's grid_image.hpp, which
-// has not landed yet: until then graphs are stored without it and grid.png answers 404.
-constexpr bool kHasGridImage = false;
+// Every graph is stored with its distance-grid image (GET /api/graphs/{id}/grid.png), at most
+// this many pixels a side.
+constexpr bool kHasGridImage = true;
+constexpr int kGridImageSize = 512;
 
 // Bumped when the stored files of a graph or policy change meaning; part of every content id.
 constexpr int kArtifactVersion = 1;

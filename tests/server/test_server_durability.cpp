@@ -70,6 +70,7 @@ TEST(ServerDurability, KillNineMidBuildLeavesNothingHalfWritten) {
         ASSERT_EQ(whole->status, 200);
         EXPECT_EQ(mograph::graph_from_binary(whole->body, "served").node_count(), json::parse(g->body)["node_count"].get<int>());
         EXPECT_EQ(c.Get(("/api/graphs/" + id + "/motion").c_str())->body.substr(0, 4), "MGVF");
+        EXPECT_EQ(c.Get(("/api/graphs/" + id + "/grid.png").c_str())->body.substr(1, 3), "PNG");
     }
     {
         // A third start finds the finished graph from the files alone: served, not rebuilt.

@@ -90,6 +90,15 @@ TEST_F(Graphs, GridImageIsAPng) {
     EXPECT_EQ(r->get_header_value("Content-Type"), "image/png");
     ASSERT_GT(r->body.size(), 24u);
     EXPECT_EQ(r->body.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+    auto be32 = [&](size_t at) {
+        const auto* b = reinterpret_cast<const unsigned char*>(r->body.data()) + at;
+        return int(b[0]) << 24 | int(b[1]) << 16 | int(b[2]) << 8 | int(b[3]);
+    };
+    EXPECT_EQ(r->body.substr(12, 4), "IHDR");
+    // The walker's 601 frames give ~590 window rows: drawn at most 512 pixels a side.
+    EXPECT_GT(be32(16), 100);
+    EXPECT_LE(be32(16), mograph::server::kGridImageSize);
+    EXPECT_EQ(be32(16), be32(20));  // one clip against itself: square
 }
 
 TEST_F(Graphs, MotionIsTheViewerFrameLayoutOfTheGraphClip) {
