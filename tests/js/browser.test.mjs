@@ -128,7 +128,7 @@ test('after exp 1 (10000 episodes) the replay moves the root toward +x', async (
   await page.locator('#replay-panel').screenshot({ path: `${shots}/replay-panel.png` });
   await page.locator('#playback-panel').screenshot({ path: `${shots}/playback.png` });
   await page.locator('#graph-panel').screenshot({ path: `${shots}/graph-playing.png` });
-  await page.screenshot({ path: `${shots}/page-after-training.png` });
+  await page.screenshot({ path: `${shots}/page-after-training.png`, fullPage: true });
   console.log(`# in the browser: graph ${s.graph.seconds.toFixed(3)} s, 10000 episodes ${s.training.seconds.toFixed(3)} s`);
 });
 
@@ -168,7 +168,7 @@ test('uploading a malformed file shows an error and the app keeps working', asyn
   const s = await status();
   assert.match(s.lastError, /broken\.bvh/);
   assert.ok(await page.locator('.message', { hasText: 'broken.bvh' }).isVisible(), 'the message is on the page');
-  await page.screenshot({ path: `${shots}/error.png` });
+  await page.screenshot({ path: `${shots}/error.png`, fullPage: true });
   assert.equal(s.motions[0].name, 'walker', 'the old data stays');
   // Still works: replay again.
   await page.click('#replay-button');
@@ -191,6 +191,6 @@ test('uploading a real ASF + AMC from ../shared/mocap works', async (t) => {
   assert.equal(s.motions[0].frames, 471);
   assert.ok(s.graph && s.graph.nodes > 2, `graph ${JSON.stringify(s.graph)}`);
   await page.waitForTimeout(500);
-  await page.screenshot({ path: `${shots}/amc-page.png` });
+  await page.screenshot({ path: `${shots}/amc-page.png`, fullPage: true });
   await page.locator('#view-panel').screenshot({ path: `${shots}/amc-view3d.png` });
 });

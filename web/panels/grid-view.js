@@ -23,6 +23,17 @@ export class GridView {
     this.canvas.height = bmp.height;
     this.g.imageSmoothingEnabled = false;
     this.g.drawImage(bmp, 0, 0);
+    // The minima are single pixels of a large grid: ring them so they can be seen.
+    const d = this.g.getImageData(0, 0, bmp.width, bmp.height).data;
+    this.g.lineWidth = 1;
+    for (let p = 0; p < grid.exact.length; p++) {
+      if (!grid.exact[p]) continue;
+      const red = d[p * 4] > 150 && d[p * 4 + 1] < 100;
+      this.g.strokeStyle = red ? 'rgba(230,0,0,0.9)' : 'rgba(0,170,0,0.8)';
+      this.g.beginPath();
+      this.g.arc((p % bmp.width) + 0.5, Math.floor(p / bmp.width) + 0.5, red ? 2.5 : 1.8, 0, 2 * Math.PI);
+      this.g.stroke();
+    }
     this.note.textContent = `${grid.localMinima} local minima (green), ${grid.selected} selected (red); ` +
       `window ${grid.window} frames${grid.block > 1 ? `, ${grid.block}×${grid.block} entries per pixel` : ''}`;
   }
