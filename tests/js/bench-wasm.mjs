@@ -1,0 +1,57 @@
+// Time to build the motion graph and train 10000 episodes (exp 1, paper mode): WASM (node, the
+// same module the page runs in its worker) against the native CLI, on the same data.
+//   node tests/js/bench-wasm.mjs [path/to/mograph]
+// Prints one line per data set and the ratio WASM / native. It asserts nothing (timings vary).
+import { execFileSync } from 'node:child_process';
+import { existsSync, mkdtempSync, readFileSync, readdirSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join, resolve } from 'node:path';
+import { loadWasm, ok, dataDir, repoRoot } from './load-wasm.mjs';
+
+const cli = process.argv[2] ?? process.env.MOGRAPH_CLI ?? resolve(repoRoot, 'build/release/mograph');
+if (!existsSync(cli)) throw new Error(`native CLI not found: ${cli}`);
+const M = await loadWasm();
+const dir = mkdtempSync(join(tmpdir(), 'mograph-bench-'));
+
+const sets = [{ name: 'walker (601 frames)', files: [] }];
+const amcDir = join(dataDir, 'cmu/asf_amc');
+if (existsSync(amcDir)) {
+  const amcs = readdirSync(amcDir).filter((f) => f.endsWith('.amc')).sort();
+  sets.push({ name: `CMU 16: ASF + ${amcs.length} AMC`, files: [join(amcDir, '16.asf'), ...amcs.map((f) => join(amcDir, f))] });
+}
+
+// First run and best of n: V8 first runs WASM in its baseline compiler and optimizes hot code
+// later, so the first run (what a page sees once) is slower than the later ones.
+const runs = (n, f) => { const t = []; for (let i = 0; i < n; i++) t.push(f()); return { first: t[0], best: Math.min(...t) }; };
+for (const set of sets) {
+  // Native: the CLI's own stage timings (no process start or file writing counted).
+  const graph = join(dir, 'g.bin');
+  const native = runs(3, () => {
+    const built = execFileSync(cli, ['graph', 'build', ...(set.files.length ? set.files : ['--walker']), '-o', graph], { encoding: 'utf8' });
+    // "time: resample 0.00 s, points 0.00 s, grid 0.04 s, edges 0.00 s, scc 0.00 s, load 0.00 s"
+    const stages = [...built.match(/^time: (.*)$/m)[1].matchAll(/(\w+) ([0-9.]+) s/g)];
+    const tBuild = stages.filter(([, n]) => n !== 'load').reduce((a, [, , t]) => a + Number(t), 0);
+    const out = execFileSync(cli, ['train', graph, '--preset', 'exp1', '--seed', '1', '-q', '-o', join(dir, 'p.json')], { encoding: 'utf8' });
+    const tTrain = Number(out.match(/ in ([0-9.]+) s:/)[1]);
+    return tBuild + tTrain;
+  });
+  // WASM: load (not timed), build + train timed.
+  const wasm = runs(4, () => {
+    const s = new M.Session();
+    if (set.files.length) {
+      for (const f of set.files) s.addFile(f.split('/').pop(), readFileSync(f));
+      ok(s.loadStaged(''));
+    } else ok(s.loadWalker());
+    const t0 = performance.now();
+    ok(s.buildGraph('{}', null));
+    ok(s.startTraining(JSON.stringify({ schedule: 'exp1', seed: 1 })));
+    while (!ok(s.trainChunk(250)).finished);
+    const t = (performance.now() - t0) / 1000;
+    s.delete();
+    return t;
+  });
+  console.log(`${set.name}: native ${native.best.toFixed(3)} s (graph stages without file loading + training; best of 3); ` +
+    `WASM first run ${wasm.first.toFixed(3)} s (${(wasm.first / native.best).toFixed(1)}x), ` +
+    `best of 4 ${wasm.best.toFixed(3)} s (${(wasm.best / native.best).toFixed(1)}x)`);
+}
+rmSync(dir, { recursive: true, force: true });
