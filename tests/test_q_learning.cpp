@@ -162,6 +162,10 @@ TEST(QLearning, PolicyJsonRoundTripsAndValidates) {
     other.edges.pop_back();
     other.rebuild_adjacency();
     EXPECT_THROW(check_policy_matches(r, other), InputError);
+    MotionGraph rewired = small_graph();
+    std::swap(rewired.edges[0].to, rewired.edges[1].to);  // same counts, other wiring
+    rewired.rebuild_adjacency();
+    EXPECT_THROW(check_policy_matches(r, rewired), InputError);
 }
 
 TEST(QLearning, BadParametersAreClearErrors) {

@@ -29,11 +29,21 @@ std::string q_table_hash(const Policy& p) {
     return h.hex();
 }
 
+std::string graph_shape_hash(const MotionGraph& g) {
+    Hasher h;
+    h.value(int32_t(g.node_count())).value(int32_t(g.edge_count()));
+    for (const auto& e : g.edges) h.value(int32_t(e.from)).value(int32_t(e.to));
+    return h.hex();
+}
+
 void check_policy_matches(const Policy& p, const MotionGraph& g) {
     if (p.nodes != g.node_count() || p.edges != g.edge_count())
         throw InputError("the policy was trained on a graph with " + std::to_string(p.nodes) + " nodes and " +
                          std::to_string(p.edges) + " edges, but this graph has " + std::to_string(g.node_count()) +
                          " nodes and " + std::to_string(g.edge_count()) + " edges");
+    if (!p.graph_shape.empty() && p.graph_shape != graph_shape_hash(g))
+        throw InputError("the policy was trained on a different graph (same size, other edges: shape " + p.graph_shape +
+                         ", this graph " + graph_shape_hash(g) + ")");
 }
 
 nlohmann::json policy_to_json(const Policy& p) {
@@ -54,6 +64,7 @@ nlohmann::json policy_to_json(const Policy& p) {
     j["episodes"] = p.episodes;
     j["max_steps"] = p.max_steps;
     j["q_hash"] = q_table_hash(p);
+    j["graph_shape"] = p.graph_shape;
     j["q"] = p.q;
     return j;
 }
@@ -136,6 +147,10 @@ Policy policy_from_json(const nlohmann::json& j, const std::string& file) {
         if (!q[i].is_number() || !std::isfinite(q[i].get<double>()))
             bad(file, "q", "entry " + std::to_string(i) + " is not a finite number");
         p.q.push_back(q[i].get<double>());
+    }
+    if (auto it = j.find("graph_shape"); it != j.end()) {
+        if (!it->is_string() || it->get<std::string>().size() > 64) bad(file, "graph_shape", "expected a short string");
+        p.graph_shape = it->get<std::string>();
     }
     if (auto it = j.find("q_hash"); it != j.end()) {
         if (!it->is_string()) bad(file, "q_hash", "expected a string");

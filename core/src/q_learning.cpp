@@ -151,6 +151,7 @@ Policy QLearner::policy() const {
     p.nodes = env_->nodes();
     p.edges = env_->edges();
     p.q = q_;
+    p.graph_shape = graph_shape_hash(env_->graph());
     p.schedule = schedule_.text();
     p.seed = p_.seed;
     p.mu = p_.mu;

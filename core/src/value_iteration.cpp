@@ -77,6 +77,7 @@ Policy vi_policy(const Environment& env, const ViResult& r) {
     p.nodes = env.nodes();
     p.edges = env.edges();
     p.q = r.q;
+    p.graph_shape = graph_shape_hash(env.graph());
     p.schedule = "value-iteration";
     return p;
 }

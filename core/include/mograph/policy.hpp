@@ -21,6 +21,7 @@ struct Policy {
     std::vector<double> directions;     // paper mode: the schedule's directions (radians)
     int nodes = 0, edges = 0;
     std::vector<double> q;              // contexts() * edges
+    std::string graph_shape;            // graph_shape_hash() of the graph it was trained on ("" = unknown)
     // Provenance (informative, kept in the JSON).
     std::string schedule;
     uint64_t seed = 0;
@@ -37,6 +38,10 @@ struct Policy {
 
 // FNV-1a over the node and edge counts, mode, contexts and the raw bytes of every Q value.
 std::string q_table_hash(const Policy& p);
+
+// FNV-1a over the node count and every edge's (from, to): two graphs with the same counts but
+// different wiring differ.
+std::string graph_shape_hash(const MotionGraph& g);
 
 // Throws InputError when the policy was not trained on a graph of this shape.
 void check_policy_matches(const Policy& p, const MotionGraph& g);
