@@ -14,6 +14,8 @@ target_link_libraries(mograph-server PRIVATE mograph_server_lib CLI11::CLI11)
 
 # Tests: tests/server/test_*.cpp (the root CMakeLists only globs tests/test_*.cpp). They talk
 # real HTTP to a server started in-process, or spawn the mograph-server binary.
+# The root adds this folder before its own enable_testing(), so enable it here too.
+enable_testing()
 find_package(GTest REQUIRED)
 include(GoogleTest)
 get_filename_component(MOGRAPH_SERVER_DEFAULT_DATA_DIR ${CMAKE_SOURCE_DIR}/../shared/mocap ABSOLUTE)

@@ -14,7 +14,7 @@ using namespace mograph::test;
 
 namespace {
 
-struct Graphs : ::testing::Test {
+struct ServerGraphs : ::testing::Test {
     static inline TempDir* tmp = nullptr;
     static inline LocalServer* server = nullptr;
     static inline std::string graph_id;
@@ -43,7 +43,7 @@ struct Graphs : ::testing::Test {
 
 }  // namespace
 
-TEST_F(Graphs, SummaryMatchesTheStoredGraph) {
+TEST_F(ServerGraphs, SummaryMatchesTheStoredGraph) {
     auto c = server->client();
     auto r = c.Get(("/api/graphs/" + graph_id).c_str());
     ASSERT_EQ(r->status, 200);
@@ -66,7 +66,7 @@ TEST_F(Graphs, SummaryMatchesTheStoredGraph) {
     EXPECT_EQ(again->status, 304);
 }
 
-TEST_F(Graphs, IdenticalRequestsGetTheSameIdAndNeverRebuild) {
+TEST_F(ServerGraphs, IdenticalRequestsGetTheSameIdAndNeverRebuild) {
     auto c = server->client();
     for (const char* body : {R"({"datasets": ["walker"]})", R"({"datasets": ["walker"], "params": {}})",
                              R"({"params": {"ratio": 0.2, "fps": 30.0}, "datasets": ["walker"]})"}) {
@@ -78,7 +78,7 @@ TEST_F(Graphs, IdenticalRequestsGetTheSameIdAndNeverRebuild) {
     EXPECT_EQ(body_json(c.Get("/api/health"))["graph_builds"], 1);
 }
 
-TEST_F(Graphs, GridImageIsAPng) {
+TEST_F(ServerGraphs, GridImageIsAPng) {
     auto c = server->client();
     if (!mograph::server::kHasGridImage) {
         auto r = c.Get(("/api/graphs/" + graph_id + "/grid.png").c_str());
@@ -101,7 +101,7 @@ TEST_F(Graphs, GridImageIsAPng) {
     EXPECT_EQ(be32(16), be32(20));  // one clip against itself: square
 }
 
-TEST_F(Graphs, MotionIsTheViewerFrameLayoutOfTheGraphClip) {
+TEST_F(ServerGraphs, MotionIsTheViewerFrameLayoutOfTheGraphClip) {
     auto c = server->client();
     auto r = c.Get(("/api/graphs/" + graph_id + "/motion").c_str());
     ASSERT_EQ(r->status, 200) << r->body;
@@ -117,7 +117,7 @@ TEST_F(Graphs, MotionIsTheViewerFrameLayoutOfTheGraphClip) {
     EXPECT_EQ(c.Get(("/api/graphs/" + graph_id + "/motion?clip=x").c_str())->status, 400);
 }
 
-TEST_F(Graphs, PolicyTrainsOnceAndRollsOut) {
+TEST_F(ServerGraphs, PolicyTrainsOnceAndRollsOut) {
     auto c = server->client();
     const std::string body = R"({"schedule": "300:+x,300:+z", "mode": "paper", "seed": 3, "params": {"max_steps": 30}})";
     std::string path = "/api/graphs/" + graph_id + "/policies";
@@ -159,7 +159,7 @@ TEST_F(Graphs, PolicyTrainsOnceAndRollsOut) {
     EXPECT_EQ(c.Get(("/api/policies/" + pid + "/rollout?schedule=20:-x").c_str())->status, 400);  // not trained on -x
 }
 
-TEST_F(Graphs, BadPolicyRequestsAre400) {
+TEST_F(ServerGraphs, BadPolicyRequestsAre400) {
     auto c = server->client();
     std::string path = "/api/graphs/" + graph_id + "/policies";
     for (const char* body : {"{", R"({"schedule": 5})", R"({"schedule": "10:+q"})", R"({"mode": "sideways"})",
@@ -172,7 +172,7 @@ TEST_F(Graphs, BadPolicyRequestsAre400) {
     }
 }
 
-TEST_F(Graphs, UploadedBvhBuildsItsOwnGraph) {
+TEST_F(ServerGraphs, UploadedBvhBuildsItsOwnGraph) {
     auto c = server->client();
     mograph::WalkerOptions wo;
     wo.seconds = 8;
@@ -187,4 +187,25 @@ TEST_F(Graphs, UploadedBvhBuildsItsOwnGraph) {
     json st = wait_job(c, id);
     ASSERT_EQ(st["state"], "done") << st.dump();
     EXPECT_EQ(body_json(c.Get(("/api/graphs/" + id).c_str()))["datasets"], json({ds}));
+}
+
+TEST_F(ServerGraphs, RelativeModePolicySteersTowardAnyDirection) {
+    auto c = server->client();
+    std::string path = "/api/graphs/" + graph_id + "/policies";
+    auto r = c.Post(path.c_str(), R"({"schedule": "400:+x", "mode": "relative", "seed": 2, "params": {"bins": 8, "max_steps": 30}})", "application/json");
+    ASSERT_TRUE(r);
+    ASSERT_TRUE(r->status == 202 || r->status == 200) << r->body;
+    std::string pid = json::parse(r->body)["id"];
+    ASSERT_EQ(wait_job(c, pid)["state"], "done");
+    json pj = body_json(c.Get(("/api/policies/" + pid).c_str()));
+    EXPECT_EQ(pj["mode"], "relative");
+    EXPECT_EQ(pj["greedy"].size(), 8u);  // one row per bin
+    EXPECT_EQ(pj["request"]["params"]["bins"], 8);
+    // One relative policy serves directions it was never trained on.
+    auto ro = c.Get(("/api/policies/" + pid + "/rollout?schedule=15:-z,15:45deg&seed=9").c_str());
+    ASSERT_EQ(ro->status, 200) << ro->body;
+    json rj = json::parse(ro->body);
+    EXPECT_EQ(rj["edges"].size(), 30u);
+    // Rollouts are deterministic: the same query gives the same bytes.
+    EXPECT_EQ(c.Get(("/api/policies/" + pid + "/rollout?schedule=15:-z,15:45deg&seed=9").c_str())->body, ro->body);
 }

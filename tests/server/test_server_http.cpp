@@ -12,7 +12,7 @@ namespace fs = std::filesystem;
 namespace {
 
 // A web root with known files, and a secret file NEXT TO it that must never be served.
-struct Fixture : ::testing::Test {
+struct ServerHttp : ::testing::Test {
     TempDir tmp;
     std::unique_ptr<LocalServer> server;
     std::string web() const { return (tmp.path / "web").string(); }
@@ -42,7 +42,7 @@ bool is_json_error(const std::string& body) {
 
 }  // namespace
 
-TEST_F(Fixture, HealthIsJsonWithIsolationHeaders) {
+TEST_F(ServerHttp, HealthIsJsonWithIsolationHeaders) {
     auto c = server->client();
     auto r = c.Get("/api/health");
     ASSERT_TRUE(r);
@@ -56,7 +56,7 @@ TEST_F(Fixture, HealthIsJsonWithIsolationHeaders) {
     EXPECT_EQ(j["workers"], 2);
 }
 
-TEST_F(Fixture, StaticFilesMimeTypesAndCacheHeaders) {
+TEST_F(ServerHttp, StaticFilesMimeTypesAndCacheHeaders) {
     auto c = server->client();
     c.set_decompress(false);
     // Browsers ask for br; JavaScript must come back as is (not recompressed on every request).
@@ -96,7 +96,7 @@ TEST_F(Fixture, StaticFilesMimeTypesAndCacheHeaders) {
     EXPECT_TRUE(head->body.empty());
 }
 
-TEST_F(Fixture, MissingFilesAndDotFilesAre404Json) {
+TEST_F(ServerHttp, MissingFilesAndDotFilesAre404Json) {
     auto c = server->client();
     for (const char* p : {"/nope.js", "/.hidden", "/sub/nothing", "/api/nope", "/api", "/api/graphs/zz"}) {
         auto r = c.Get(p);
@@ -109,7 +109,7 @@ TEST_F(Fixture, MissingFilesAndDotFilesAre404Json) {
     EXPECT_TRUE(is_json_error(r->body));
 }
 
-TEST_F(Fixture, PathTraversalNeverLeavesTheWebRoot) {
+TEST_F(ServerHttp, PathTraversalNeverLeavesTheWebRoot) {
     std::string abs_secret = (tmp.path / "secret.txt").string();
     std::vector<std::string> attacks = {
         "/../secret.txt", "/../../../../etc/passwd", "/sub/../../secret.txt", "/./../secret.txt",
@@ -140,7 +140,7 @@ TEST_F(Fixture, PathTraversalNeverLeavesTheWebRoot) {
     EXPECT_EQ(raw_request(server->port, "GET", "/%6dain.js").status, 200);  // %6d = 'm'
 }
 
-TEST_F(Fixture, MalformedJsonAndBadParamsAre400) {
+TEST_F(ServerHttp, MalformedJsonAndBadParamsAre400) {
     auto c = server->client();
     struct Case { std::string body; int status; };
     std::vector<Case> cases = {
@@ -166,7 +166,7 @@ TEST_F(Fixture, MalformedJsonAndBadParamsAre400) {
     EXPECT_NE(json::parse(r->body)["error"].get<std::string>().find("malformed JSON"), std::string::npos);
 }
 
-TEST_F(Fixture, UnknownIdsAre404) {
+TEST_F(ServerHttp, UnknownIdsAre404) {
     auto c = server->client();
     for (const char* p : {"/api/graphs/0123456789abcdef", "/api/graphs/0123456789abcdef/grid.png",
                           "/api/graphs/0123456789abcdef/motion", "/api/policies/0123456789abcdef",
@@ -182,7 +182,7 @@ TEST_F(Fixture, UnknownIdsAre404) {
     EXPECT_TRUE(is_json_error(r->body));
 }
 
-TEST_F(Fixture, OversizedBodiesAre413) {
+TEST_F(ServerHttp, OversizedBodiesAre413) {
     auto c = server->client();
     std::string big(2 << 20, 'x');  // the server takes 1 MiB uploads
     auto r = c.Post("/api/motions?name=big.bvh", big, "application/octet-stream");
@@ -199,7 +199,7 @@ TEST_F(Fixture, OversizedBodiesAre413) {
     EXPECT_EQ(c.Get("/api/health")->status, 200);
 }
 
-TEST_F(Fixture, UploadsAreParsedStoredAndListed) {
+TEST_F(ServerHttp, UploadsAreParsedStoredAndListed) {
     auto c = server->client();
     mograph::WalkerOptions wo;
     wo.seconds = 2;
@@ -225,7 +225,7 @@ TEST_F(Fixture, UploadsAreParsedStoredAndListed) {
     EXPECT_EQ(ds[0]["id"], "walker");
 }
 
-TEST_F(Fixture, BadUploadsAre422WithTheParseError) {
+TEST_F(ServerHttp, BadUploadsAre422WithTheParseError) {
     auto c = server->client();
     auto r = c.Post("/api/motions?name=broken.bvh", "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 zero 0\n", "application/octet-stream");
     ASSERT_TRUE(r);
