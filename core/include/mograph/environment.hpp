@@ -45,6 +45,7 @@ struct EnvOptions {
 
 class Environment {
 public:
+    // Keeps a pointer to `g`: the graph must outlive the environment.
     // Throws InputError: a graph without nodes or edges, a node with no out-edges (naming it),
     // bins outside [2, 4096], or a reward joint the clips do not have.
     explicit Environment(const MotionGraph& g, const EnvOptions& opt = {});

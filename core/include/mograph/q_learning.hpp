@@ -64,7 +64,8 @@ void check_q_params(const QParams& p);
 
 class QLearner {
 public:
-    // `training` counts episodes (parse_training_schedule / training_preset).
+    // `training` counts episodes (parse_training_schedule / training_preset). Keeps a pointer to
+    // `env`, which must outlive the learner.
     QLearner(const Environment& env, const Schedule& training, const QParams& p = {});
 
     // Runs up to n more episodes; returns how many ran. Calls progress("train", fraction) now
