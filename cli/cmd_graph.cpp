@@ -1,4 +1,5 @@
 // mograph graph build FILES... -o graph.json : clips -> motion graph (Kovar 2002, seed §2).
+// mograph graph grid-image FILES... -o grid.png : the distance grid as a picture (seed Fig.1).
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -8,6 +9,7 @@
 #include "mograph/file_io.hpp"
 #include "mograph/graph_build.hpp"
 #include "mograph/graph_io.hpp"
+#include "mograph/grid_image.hpp"
 #include "mograph/motion_io.hpp"
 #include "mograph/point_clouds.hpp"
 #include "mograph/kinematics.hpp"
@@ -96,6 +98,28 @@ void run_build(const InputArgs& in, const GraphArgs& ga, const std::string& out)
     std::printf("wrote %s (%zu bytes, format version %d)\n", out.c_str(), bytes.size(), MotionGraph::kFormatVersion);
 }
 
+void run_grid_image(const InputArgs& in, const GraphArgs& ga, const std::string& out, int size) {
+    if (size < 16 || size > 8192) throw InputError("--size must be between 16 and 8192 pixels");
+    std::vector<Motion> clips = in.load();
+    std::vector<PointClouds> clouds;
+    for (auto& m : clips) clouds.push_back(motion_points(m.fps == ga.params.fps ? m : resample(m, ga.params.fps)));
+    MotionGraph probe;
+    probe.params = ga.params;
+    TransitionOptions opt;
+    opt.window = probe.window_frames();
+    opt.ratio = ga.params.ratio;
+    opt.threshold = ga.params.threshold;
+    opt.min_gap = ga.params.min_clip_gap_frames;
+    ProgressBar bar;
+    GridImage img = render_grid_image(clouds, opt, size, std::ref(bar));
+    bar.done();
+    const std::string png = encode_png(img);
+    write_file_atomic(out, png);
+    std::printf("grid of %d clip(s), window %d frames: %zu local minima (green), %zu selected (red), %d entries per pixel\n",
+                int(clouds.size()), opt.window, img.search.local_minima.size(), img.search.selected.size(), img.block);
+    std::printf("wrote %s (%d x %d pixels, %zu bytes)\n", out.c_str(), img.width, img.height, png.size());
+}
+
 void setup_graph(CLI::App& app) {
     auto* graph = app.add_subcommand("graph", "Build motion graphs and draw their distance grids");
     graph->require_subcommand(1);
@@ -109,6 +133,16 @@ void setup_graph(CLI::App& app) {
     build->add_option("-o,--output", *bout, "graph file: .json or .bin");
     build->callback([=] { run_build(*bin, *bga, *bout); });
 
+    auto* grid = graph->add_subcommand("grid-image", "The Eq.1 distance grid as a PNG (grey distances, green local minima, red selected)");
+    auto gin = std::make_shared<InputArgs>();
+    auto gga = std::make_shared<GraphArgs>();
+    auto gout = std::make_shared<std::string>("grid.png");
+    auto size = std::make_shared<int>(1024);
+    gin->add(grid);
+    gga->add(grid);
+    grid->add_option("-o,--output", *gout, "PNG file");
+    grid->add_option("--size", *size, "largest side in pixels (the grid is downsampled to fit)");
+    grid->callback([=] { run_grid_image(*gin, *gga, *gout, *size); });
 }
 
 }  // namespace

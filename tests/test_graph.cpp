@@ -359,6 +359,17 @@ TEST(GraphCli, BuildThenSynthesize) {
     EXPECT_EQ(test::read_file(dir + "walk2.bvh"), bvh);
 }
 
+TEST(GraphCli, GridImageWritesAPng) {
+    const std::string dir = ::testing::TempDir();
+    std::string out;
+    ASSERT_EQ(run("graph grid-image --walker-seconds 6 --size 128 -o " + dir + "grid.png", out), 0) << out;
+    const std::string png = test::read_file(dir + "grid.png");
+    ASSERT_GT(png.size(), 8u);
+    EXPECT_EQ(png.substr(1, 3), "PNG");
+    EXPECT_NE(out.find("selected (red)"), std::string::npos) << out;
+    EXPECT_EQ(run("graph grid-image --walker-seconds 6 --size 3 -o " + dir + "g2.png", out), 2) << out;
+}
+
 TEST(GraphCli, EmptyGraphAndBadFilesAreClearErrors) {
     const std::string dir = ::testing::TempDir();
     std::string out;
