@@ -213,7 +213,8 @@ function playSteer(seg) {
   for (let f = 0; f < seg.frames.frames; f++) steerTrail.push(seg.trajectory[f * 3], 0, seg.trajectory[f * 3 + 2]);
   if (steerTrail.length > 3 * 3000) steerTrail = steerTrail.slice(-3 * 3000);
   const c = { ...seg.frames, trajectory: new Float32Array(steerTrail), target: seg.target, edge: seg.edge };
-  play(c, `steering toward ${Math.round((steerAngle * 180) / Math.PI)}°`, { loop: false });
+  const asked = (Math.atan2(seg.target[1], seg.target[0]) * 180) / Math.PI;  // what this edge was chosen for
+  play(c, `steering toward ${Math.round((asked + 360) % 360)}° (+x = 0°, +z = 90°)`, { loop: false });
   steerNext = steerStep();  // fetch the next edge while this one plays
 }
 playback.onEnd = async () => {

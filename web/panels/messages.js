@@ -2,7 +2,7 @@
 export class Messages {
   constructor(el) { this.el = el; this.count = 0; this.last = ''; }
 
-  show(text, kind = 'error', seconds = kind === 'error' ? 0 : 6) {
+  show(text, kind = 'error', seconds = kind === 'error' ? 30 : 6) {
     const div = document.createElement('div');
     div.className = `message ${kind}`;
     div.setAttribute('role', kind === 'error' ? 'alert' : 'status');
