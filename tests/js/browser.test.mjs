@@ -219,3 +219,18 @@ test('live steering follows the arrow keys', async () => {
   await page.uncheck('#steer-toggle');
   assert.equal((await status()).steering, false);
 });
+
+test('uploading a C3D shows its markers as points', async (t) => {
+  const c3d = mocap(t, 'cmu/c3d/85_02.c3d');
+  if (!c3d) return;
+  const errorsBefore = (await status()).errors;
+  await page.setInputFiles('#file-input', [c3d]);
+  await page.waitForFunction(() => window.appStatus.motions?.[0]?.name === '85_02.c3d' || window.appStatus.errors, null, { timeout: 60000 });
+  await idle();
+  const s = await status();
+  assert.equal(s.errors, errorsBefore, `error: ${s.lastError}`);
+  assert.equal(s.clip.joints, 42);
+  assert.equal(await page.evaluate(() => window.app.view.boneMeshes.count), 0, 'markers: no bones');
+  await page.waitForTimeout(500);
+  await page.locator('#view-panel').screenshot({ path: `${shots}/c3d-view3d.png` });
+});

@@ -147,6 +147,26 @@ test('real data: ASF + AMC of CMU subject 16 loads, builds a graph and trains', 
   s.delete();
 });
 
+test('real data: a CMU C3D loads as markers (drawn as points) and builds a graph', (t) => {
+  const c3d = mocap(t, 'cmu/c3d/85_02.c3d');
+  if (!c3d) return;
+  const s = new M.Session();
+  s.addFile('85_02.c3d', readFileSync(c3d));
+  const r = ok(s.loadStaged(''));
+  assert.equal(r.motions[0].frames, 810);  // SOURCES.md: 810 frames, 41 markers, 120 Hz
+  assert.equal(r.motions[0].fps, 120);
+  assert.equal(r.motions[0].joints, 42);  // a root (pelvis centroid) + the 41 markers
+  const f = ok(s.motionFrames(0));
+  assert.equal(f.markers, true);
+  // Markers are in metres, Y up: the head markers are 1.4-2.2 m above the lowest marker.
+  let top = -Infinity, low = Infinity;
+  for (let j = 1; j < f.joints; j++) { top = Math.max(top, f.xyz[j * 3 + 1]); low = Math.min(low, f.xyz[j * 3 + 1]); }
+  assert.ok(top - low > 1.4 && top - low < 2.2, `height ${top - low}`);
+  const g = ok(s.buildGraph('{}', null));
+  assert.ok(g.nodes > 2, JSON.stringify(g));
+  s.delete();
+});
+
 // ---- native CLI against WASM ------------------------------------------------------------------
 function findCli() {
   const candidates = [process.env.MOGRAPH_CLI, resolve(repoRoot, 'build/release/mograph')].filter(Boolean);
