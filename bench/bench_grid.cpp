@@ -29,6 +29,12 @@ namespace {
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
+double cpu_seconds() {  // user + system time of this process (the machine may be shared)
+    struct rusage ru;
+    getrusage(RUSAGE_SELF, &ru);
+    return ru.ru_utime.tv_sec + ru.ru_stime.tv_sec + 1e-6 * (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
+
 long vm_hwm_kb() {  // peak resident memory of this process
     std::ifstream in("/proc/self/status");
     std::string line;
@@ -84,11 +90,13 @@ void sweep_one(int frames, int threads) {
     const double t_walker = seconds_since(t0);
     TransitionOptions opt;
     opt.threads = threads;
+    const double cpu0 = cpu_seconds();
     const TransitionSearch s = find_transitions({pc}, opt);
-    std::printf("  N = %6d frames: %7.2f s search (grid %6.2f s, %5.1f GFLOP/s), walker %.2f s, peak memory %6.1f MB, "
-                "%lld pairs, %zu local minima, %zu selected\n",
-                frames, s.seconds, s.grid.seconds, s.grid.gemm_flops / s.grid.seconds / 1e9, t_walker,
-                vm_hwm_kb() / 1024.0, (long long)s.pairs, s.local_minima.size(), s.selected.size());
+    const double cpu = cpu_seconds() - cpu0;
+    std::printf("  N = %6d frames: %7.2f s wall (%7.2f s CPU, grid %6.2f s at %5.1f GFLOP/s), peak memory %6.1f MB, "
+                "%lld pairs, %zu local minima, %zu selected (walker made in %.2f s)\n",
+                frames, s.seconds, cpu, s.grid.seconds, s.grid.gemm_flops / s.grid.seconds / 1e9, vm_hwm_kb() / 1024.0,
+                (long long)s.pairs, s.local_minima.size(), s.selected.size(), t_walker);
     std::fflush(stdout);
 }
 

@@ -7,12 +7,19 @@
 #include <string>
 
 #if !defined(__EMSCRIPTEN__) || defined(__EMSCRIPTEN_PTHREADS__)
+#include <condition_variable>
+#include <exception>
+#include <mutex>
 #include <thread>
 #define MOGRAPH_GRID_THREADS 1
 #endif
 
 #include "mograph/error.hpp"
 #include "mograph/point_clouds.hpp"
+
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 namespace mograph {
 namespace {
@@ -182,9 +189,40 @@ struct Scratch {
     double gemm_seconds = 0;
 };
 
+// The elementwise loops below are compiled twice on x86-64 GCC (AVX2 and baseline, picked at load
+// time). They are plain IEEE adds and multiplies per element, no contraction, no reordering across
+// elements, so both versions give the same bits; AVX2 only does more elements per instruction.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__AVX2__)
+#define MOGRAPH_SIMD_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define MOGRAPH_SIMD_CLONES
+#endif
+
+// x[c] = sqrt(x[c]) (correctly rounded in every version, so the same bits). std::sqrt in a loop
+// is not vectorised because of errno; Eigen's packet sqrt and the AVX intrinsic are.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__AVX__)
+__attribute__((target("avx"))) void sqrt_avx(double* x, int C) {
+    int c = 0;
+    for (; c + 4 <= C; c += 4) _mm256_storeu_pd(x + c, _mm256_sqrt_pd(_mm256_loadu_pd(x + c)));
+    for (; c < C; ++c) x[c] = std::sqrt(x[c]);
+}
+void sqrt_in_place(double* x, int C) {
+    static const bool avx = __builtin_cpu_supports("avx");
+    if (avx) return sqrt_avx(x, C);
+    Eigen::Map<Eigen::ArrayXd> n(x, C);
+    n = n.sqrt();
+}
+#else
+void sqrt_in_place(double* x, int C) {
+    Eigen::Map<Eigen::ArrayXd> n(x, C);
+    n = n.sqrt();
+}
+#endif
+
 // Centroid sums of one anchor row, as `direct` in compute_tile adds them (same order, same bits):
 // qd[c] = sum_m a(m) . b(c + m), qc[c] = sum_m a(m) x b(c + m), where a points at the row's
 // first frame and b at the first column's first frame.
+MOGRAPH_SIMD_CLONES
 void centroid_direct_row(int k, const double* __restrict ax, const double* __restrict az, const double* __restrict bx,
                          const double* __restrict bz, int C, double* __restrict qd, double* __restrict qc) {
     for (int c = 0; c < C; ++c) qd[c] = qc[c] = 0.0;
@@ -201,6 +239,7 @@ void centroid_direct_row(int k, const double* __restrict ax, const double* __res
 
 // One step down the diagonals for columns 1..C-1, as `step` does: from the previous row's
 // (c - 1), drop the frame pair (first frames) and add the pair k frames on.
+MOGRAPH_SIMD_CLONES
 void centroid_step_row(int k, const double* __restrict ax, const double* __restrict az, const double* __restrict bx,
                        const double* __restrict bz, int C, const double* __restrict pd, const double* __restrict pc,
                        double* __restrict qd, double* __restrict qc) {
@@ -214,10 +253,11 @@ void centroid_step_row(int k, const double* __restrict ax, const double* __restr
 
 // out[c] = sum_{m < k} g[m * stride + m + c], c < C: one row of window sums along the diagonals,
 // always added in the same order.
+MOGRAPH_SIMD_CLONES
 void diagonal_sum(const float* __restrict g, size_t stride, int k, int C, float* __restrict out) {
-    // Columns in chunks of 16 kept in registers while the k terms are added (same order as a
+    // Columns in chunks kept in registers while the k terms are added (same order as a
     // plain loop over m, so the same bits); the tail one column at a time.
-    constexpr int kChunk = 16;
+    constexpr int kChunk = 64;  // enough independent sums to hide the add latency
     int c = 0;
     for (; c + kChunk <= C; c += kChunk) {
         float acc[kChunk];
@@ -237,6 +277,7 @@ void diagonal_sum(const float* __restrict g, size_t stride, int k, int C, float*
 
 // D = SA + SB - 2 Y - 2 sqrt(dot^2 + cross^2) for one row of pairs (plain loops the compiler
 // vectorises; the square root through Eigen, whose packet sqrt needs no errno handling).
+MOGRAPH_SIMD_CLONES
 void residual_row(int C, double sa, double max_, double maz, const double* __restrict sb,
                   const double* __restrict mbx, const double* __restrict mbz, const double* __restrict qd,
                   const double* __restrict qc, const float* __restrict gw, const float* __restrict hw,
@@ -247,11 +288,10 @@ void residual_row(int C, double sa, double max_, double maz, const double* __res
         norm[c] = dot * dot + cross * cross;
         base[c] = sa + sb[c] - 2.0 * double(yw[c]);
     }
-    Eigen::Map<Eigen::ArrayXd> n(norm, C);
-    n = n.sqrt();
+    sqrt_in_place(norm, C);
     for (int c = 0; c < C; ++c) {
         const double d = base[c] - 2.0 * norm[c];
-        out[c] = float(d > 0.0 ? d : 0.0);
+        out[c] = float(0.5 * (d + std::fabs(d)));  // max(d, 0) exactly, without a branch
     }
 }
 
@@ -363,49 +403,104 @@ GridStats for_each_grid_tile(const std::vector<PointClouds>& clips, int window, 
     GridStats st;
     st.threads = n;
     std::vector<Scratch> scratch(n);
-    // Tiles are computed in chunks (each worker a share), then visited in order on this thread.
-    const size_t chunk = size_t(n) * 2;
-    std::vector<std::vector<float>> out(chunk);
-    for (size_t first = 0; first < tasks.size(); first += chunk) {
-        const size_t count = std::min(chunk, tasks.size() - first);
-        auto work = [&](int w) {
-            for (size_t q = size_t(w); q < count; q += size_t(n)) {
-                const Task& t = tasks[first + q];
-                out[q].resize(size_t(t.rows) * t.cols);
-                compute_tile(F, t, scratch[w], out[q].data());
+    const size_t T = tasks.size();
+    auto visit_task = [&](size_t q, const std::vector<float>& d) {
+        const Task& t = tasks[q];
+        GridTile g;
+        g.clip_a = t.a;
+        g.clip_b = t.b;
+        g.i0 = t.i0;
+        g.rows = t.rows;
+        g.j0 = t.j0;
+        g.cols = t.cols;
+        g.core_i0 = t.ci0;
+        g.core_rows = t.crows;
+        g.core_j0 = t.cj0;
+        g.core_cols = t.ccols;
+        g.distance = d.data();
+        if (visit) visit(g);
+        st.pairs += int64_t(t.crows) * t.ccols;
+        st.gemm_flops += 2.0 * (t.rows + window - 1) * double(t.cols + window - 1) * (5.0 * F.points);
+        if (progress && (q + 1 == T || (q + 1) % std::max<size_t>(1, T / 200) == 0))
+            progress("grid", double(q + 1) / double(T));
+    };
+    auto compute = [&](size_t q, Scratch& sc, std::vector<float>& d) {
+        const Task& t = tasks[q];
+        if (d.size() < size_t(t.rows) * t.cols) d.resize(size_t(t.rows) * t.cols);
+        compute_tile(F, t, sc, d.data());
+    };
+
+    if (n == 1 || T < 2) {
+        std::vector<float> d;
+        for (size_t q = 0; q < T; ++q) {
+            compute(q, scratch[0], d);
+            visit_task(q, d);
+        }
+    } else {
+#ifdef MOGRAPH_GRID_THREADS
+        // n workers compute tiles in order into a ring of 2n slots; this thread visits them in
+        // order as they complete, so visiting overlaps computing.
+        const size_t S = 2 * size_t(n);
+        std::vector<std::vector<float>> slot(S);
+        std::vector<char> done(T, 0);
+        std::mutex mu;
+        std::condition_variable cv_done, cv_free;
+        size_t next = 0, visited = 0;
+        bool stop = false;
+        std::exception_ptr failure;
+        auto worker = [&](int w) {
+            for (;;) {
+                size_t q;
+                {
+                    std::unique_lock<std::mutex> lock(mu);
+                    if (stop || next >= T) return;
+                    q = next++;
+                    cv_free.wait(lock, [&] { return stop || q < visited + S; });
+                    if (stop) return;
+                }
+                try {
+                    compute(q, scratch[w], slot[q % S]);
+                } catch (...) {
+                    std::lock_guard<std::mutex> lock(mu);
+                    if (!failure) failure = std::current_exception();
+                    stop = true;
+                    cv_done.notify_all();
+                    cv_free.notify_all();
+                    return;
+                }
+                std::lock_guard<std::mutex> lock(mu);
+                done[q] = 1;
+                cv_done.notify_all();
             }
         };
-#ifdef MOGRAPH_GRID_THREADS
-        if (n > 1 && count > 1) {
-            std::vector<std::thread> pool;
-            for (int w = 1; w < n; ++w) pool.emplace_back(work, w);
-            work(0);
-            for (auto& th : pool) th.join();
-        } else {
-            work(0);
+        std::vector<std::thread> pool;
+        for (int w = 0; w < n; ++w) pool.emplace_back(worker, w);
+        try {
+            for (size_t q = 0; q < T; ++q) {
+                {
+                    std::unique_lock<std::mutex> lock(mu);
+                    cv_done.wait(lock, [&] { return stop || done[q]; });
+                    if (!done[q]) break;  // a worker failed
+                }
+                visit_task(q, slot[q % S]);
+                std::lock_guard<std::mutex> lock(mu);
+                visited = q + 1;
+                cv_free.notify_all();
+            }
+        } catch (...) {
+            std::lock_guard<std::mutex> lock(mu);
+            if (!failure) failure = std::current_exception();
+            stop = true;
+            cv_free.notify_all();
         }
-#else
-        work(0);
+        {
+            std::lock_guard<std::mutex> lock(mu);
+            stop = true;
+            cv_free.notify_all();
+        }
+        for (auto& th : pool) th.join();
+        if (failure) std::rethrow_exception(failure);
 #endif
-        for (size_t q = 0; q < count; ++q) {
-            const Task& t = tasks[first + q];
-            GridTile g;
-            g.clip_a = t.a;
-            g.clip_b = t.b;
-            g.i0 = t.i0;
-            g.rows = t.rows;
-            g.j0 = t.j0;
-            g.cols = t.cols;
-            g.core_i0 = t.ci0;
-            g.core_rows = t.crows;
-            g.core_j0 = t.cj0;
-            g.core_cols = t.ccols;
-            g.distance = out[q].data();
-            if (visit) visit(g);
-            st.pairs += int64_t(t.crows) * t.ccols;
-            st.gemm_flops += 2.0 * (t.rows + window - 1) * double(t.cols + window - 1) * (5.0 * F.points);
-        }
-        if (progress) progress("grid", double(first + count) / double(tasks.size()));
     }
     for (const Scratch& s : scratch) st.gemm_seconds += s.gemm_seconds;
     st.seconds = std::chrono::duration<double>(Clock::now() - t0).count();

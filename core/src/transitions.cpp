@@ -1,6 +1,7 @@
 #include "mograph/transitions.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -69,31 +70,52 @@ TransitionSearch find_transitions(const std::vector<PointClouds>& clips, const T
     const int gap = o.min_gap > 0 ? o.min_gap : k;
 
     TransitionSearch out;
-    std::vector<Transition> found;
+    // Compact candidates while streaming (a long clip has millions of local minima).
+    struct Candidate {
+        float distance;
+        int clip_a, frame_a, clip_b, frame_b;
+    };
+    std::vector<Candidate> found;
+    std::vector<Transition> tile_minima;
     out.grid = for_each_grid_tile(clips, k, o.tile, [&](const GridTile& t) {
         if (also) also(t);
-        const size_t before = found.size();
-        tile_local_minima(t, clips[t.clip_a].frames - k + 1, clips[t.clip_b].frames - k + 1, k, gap, found);
-        if (o.threshold > 0) {
-            auto keep = std::remove_if(found.begin() + long(before), found.end(),
-                                       [&](const Transition& x) { return !(x.distance < o.threshold); });
-            found.erase(keep, found.end());
-        }
+        tile_minima.clear();
+        tile_local_minima(t, clips[t.clip_a].frames - k + 1, clips[t.clip_b].frames - k + 1, k, gap, tile_minima);
+        for (const Transition& x : tile_minima)
+            if (o.threshold <= 0 || x.distance < o.threshold)
+                found.push_back({float(x.distance), x.clip_a, x.frame_a, x.clip_b, x.frame_b});
     }, progress, /*halo=*/1, o.threads);
     out.pairs = out.grid.pairs;
 
+    auto to_transition = [](const Candidate& c) {
+        Transition t;
+        t.clip_a = c.clip_a;
+        t.frame_a = c.frame_a;
+        t.clip_b = c.clip_b;
+        t.frame_b = c.frame_b;
+        t.distance = c.distance;
+        return t;
+    };
     // The best ceil(ratio * n) by grid distance (indices break ties), then their exact distance
     // and alignment from the double-precision reference.
     const size_t n = found.size();
     const size_t count = std::min(n, size_t(std::ceil(o.ratio * double(n) - 1e-9)));
-    std::vector<Transition> best = found;
-    std::nth_element(best.begin(), best.begin() + long(count), best.end(), by_distance);
-    best.resize(count);
+    std::vector<uint32_t> order(n);
+    for (size_t q = 0; q < n; ++q) order[q] = uint32_t(q);
+    std::nth_element(order.begin(), order.begin() + long(count), order.end(), [&](uint32_t x, uint32_t y) {
+        return by_distance(to_transition(found[x]), to_transition(found[y]));
+    });
+    std::vector<Transition> best;
+    best.reserve(count);
+    for (size_t q = 0; q < count; ++q) best.push_back(to_transition(found[order[q]]));
+    std::vector<uint32_t>().swap(order);
     for (Transition& t : best)
         t.distance = window_distance_reference(clips[t.clip_a], t.frame_a, clips[t.clip_b], t.frame_b, k, &t.align);
     std::sort(best.begin(), best.end(), by_indices);
-    std::sort(found.begin(), found.end(), by_indices);
-    out.local_minima = std::move(found);
+    out.local_minima.reserve(n);
+    for (const Candidate& c : found) out.local_minima.push_back(to_transition(c));
+    std::vector<Candidate>().swap(found);
+    std::sort(out.local_minima.begin(), out.local_minima.end(), by_indices);
     out.selected = std::move(best);
     if (progress) progress("transitions", 1.0);
     out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
