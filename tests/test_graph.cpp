@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 
 #include "mograph/alignment.hpp"
+#include "mograph/bvh.hpp"
 #include "mograph/detmath.hpp"
 #include "mograph/error.hpp"
 #include "mograph/file_io.hpp"
@@ -18,6 +19,7 @@
 #include "mograph/graph_io.hpp"
 #include "mograph/kinematics.hpp"
 #include "mograph/scc.hpp"
+#include "mograph/synthesis.hpp"
 #include "mograph/synthetic.hpp"
 #include "test_support.hpp"
 
@@ -354,6 +356,11 @@ TEST(GraphCli, BuildThenSynthesize) {
     ASSERT_EQ(run("synthesize " + dir + "g.bin --random-walk 50 --seed 4 -o " + dir + "walk.bvh", out), 0) << out;
     const std::string bvh = test::read_file(dir + "walk.bvh");
     EXPECT_EQ(bvh.rfind("HIERARCHY", 0), 0u);
+    // The file holds the same motion synthesize gives in process.
+    Motion expect = synthesize(g, random_walk(g, 50, 4));
+    Motion got = parse_bvh(bvh, "walk.bvh", BvhOptions{1.0, false});
+    ASSERT_EQ(got.frames(), expect.frames());
+    EXPECT_NEAR((got.root_position.back() - expect.root_position.back()).norm(), 0, 1e-4);
     // Same seed, same file.
     ASSERT_EQ(run("synthesize " + dir + "g.bin --random-walk 50 --seed 4 -o " + dir + "walk2.bvh", out), 0) << out;
     EXPECT_EQ(test::read_file(dir + "walk2.bvh"), bvh);
