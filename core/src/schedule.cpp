@@ -72,6 +72,9 @@ Schedule parse(const std::string& text, Kind kind) {
         size_t comma = text.find(',', start);
         if (comma == std::string::npos) comma = text.size();
         ++segment;
+        if (segment > limits().max_schedule_segments)
+            fail(text, start, segment, "", "more than the limit of " + std::to_string(limits().max_schedule_segments) +
+                                               " segments (limits().max_schedule_segments)");
         size_t lead;
         std::string tok = trim(text.substr(start, comma - start), lead);
         size_t pos = start + lead;

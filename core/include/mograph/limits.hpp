@@ -20,6 +20,7 @@ struct Limits {
     int64_t max_graph_edges = 1ll << 28;            // edges of a graph file or a policy
     int64_t max_episodes = 1'000'000'000;           // episodes of a training schedule (all segments)
     double max_schedule_count = 1e9;                // one schedule segment's count (episodes/steps/seconds)
+    int max_schedule_segments = 4096;               // segments of one schedule (as a policy's directions)
     int max_steps = 1'000'000;                      // steps per training episode
 };
 
