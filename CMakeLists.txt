@@ -96,7 +96,7 @@ foreach(src ${MOGRAPH_FUZZ_TARGETS})
   add_executable(replay_${name} ${src} fuzz/replay_main.cpp)
   target_link_libraries(replay_${name} PRIVATE mograph_core)
   add_test(NAME replay_${name} COMMAND replay_${name} ${CMAKE_SOURCE_DIR}/fuzz/regressions/${name}
-           ${CMAKE_SOURCE_DIR}/tests/data/malformed)
+           ${CMAKE_SOURCE_DIR}/tests/data/malformed ${CMAKE_SOURCE_DIR}/tests/data/fuzz-seeds)
 endforeach()
 
 # ---- benchmarks ------------------------------------------------------------------------------
