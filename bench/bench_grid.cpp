@@ -51,37 +51,44 @@ PointClouds walker_points(int frames) {
     return motion_points(make_walker(o));
 }
 
-// Eigen GEMMs of the grid's tile shapes: (T+k-1) x 2P times 2P x (T+k-1), twice, and depth P once,
-// repeated `reps` times on each of `threads` threads. Returns GFLOP/s.
-double eigen_gemm_rate(int tile, int k, int P, int threads, double seconds_target) {
-    const int n = tile + k - 1;
-    auto run = [&](int reps, double& flops) {
-        flops = 0;
-        std::vector<std::thread> pool;
-        for (int t = 0; t < threads; ++t)
-            pool.emplace_back([&, t] {
-                (void)t;
-                RowMat A = RowMat::Random(n, 2 * P), B = RowMat::Random(n, 2 * P), C = RowMat::Random(n, 2 * P);
-                RowMat Ay = RowMat::Random(n, P), By = RowMat::Random(n, P);
-                RowMat G(n, n), H(n, n), Y(n, n);
-                for (int r = 0; r < reps; ++r) {
-                    G.noalias() = A * B.transpose();
-                    H.noalias() = A * C.transpose();
-                    Y.noalias() = Ay * By.transpose();
-                }
-                if (G(0, 0) + H(0, 0) + Y(0, 0) == 12345.f) std::printf(" ");  // keep the work
-            });
-        for (auto& th : pool) th.join();
-        flops = double(threads) * reps * 2.0 * n * n * 5.0 * P;
-    };
-    double flops;
-    auto t0 = Clock::now();
-    run(5, flops);
-    const double per_rep = seconds_since(t0) / 5;
-    const int reps = std::max(5, int(seconds_target / per_rep));
-    t0 = Clock::now();
-    run(reps, flops);
-    return flops / seconds_since(t0) / 1e9;
+struct Timing {
+    double wall = 1e300, cpu = 1e300;  // best of the repetitions
+};
+
+// Best wall and CPU time of `reps` runs of f (the machine may be shared: the best run is the one
+// least disturbed, and CPU time does not count time spent waiting for a core).
+template <class F>
+Timing best_of(int reps, F&& f) {
+    Timing t;
+    for (int r = 0; r < reps; ++r) {
+        const double c0 = cpu_seconds();
+        const auto t0 = Clock::now();
+        f();
+        t.wall = std::min(t.wall, seconds_since(t0));
+        t.cpu = std::min(t.cpu, cpu_seconds() - c0);
+    }
+    return t;
+}
+
+// Eigen GEMMs of the grid's tile shapes, n x 2P times 2P x n twice and depth P once (n = rows of a
+// full tile's GEMMs),
+// `reps` times on each of `threads` threads. Returns the flops done.
+double eigen_gemms(int n, int P, int threads, int reps) {
+    std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t)
+        pool.emplace_back([&] {
+            RowMat A = RowMat::Random(n, 2 * P), B = RowMat::Random(n, 2 * P), C = RowMat::Random(n, 2 * P);
+            RowMat Ay = RowMat::Random(n, P), By = RowMat::Random(n, P);
+            RowMat G(n, n), H(n, n), Y(n, n);
+            for (int r = 0; r < reps; ++r) {
+                G.noalias() = A * B.transpose();
+                H.noalias() = A * C.transpose();
+                Y.noalias() = Ay * By.transpose();
+            }
+            if (G(0, 0) + H(0, 0) + Y(0, 0) == 12345.f) std::printf(" ");  // keep the work
+        });
+    for (auto& th : pool) th.join();
+    return double(threads) * reps * 2.0 * n * n * 5.0 * P;
 }
 
 void sweep_one(int frames, int threads) {
@@ -114,33 +121,43 @@ int main(int argc, char** argv) {
     const PointClouds pc = walker_points(4000);
     const int P = pc.points;
     for (int th : {1, threads}) {
-        const double eig = eigen_gemm_rate(tile, k, P, th, 1.5);
-        const GridStats st = for_each_grid_tile({pc}, k, tile, [](const GridTile&) {}, {}, 1, th);
-        const double ours = st.gemm_flops / st.seconds / 1e9;
-        std::printf("[gemm] %d thread(s): grid %.1f GFLOP/s (%.2f s for %lld pairs, %.0f%% of it inside GEMMs), "
-                    "Eigen GEMM same shapes %.1f GFLOP/s -> ratio %.0f%%\n",
-                    th, ours, st.seconds, (long long)st.pairs, 100 * st.gemm_seconds / th / st.seconds, eig,
-                    100 * ours / eig);
+        GridStats st;
+        const Timing ours = best_of(3, [&] { st = for_each_grid_tile({pc}, k, tile, [](const GridTile&) {}, {}, 1, th); });
+        // as many Eigen GEMMs as the grid has tiles, so both do the same flops
+        const int reps = std::max(1, int(st.gemm_flops / eigen_gemms(st.gemm_rows, P, 1, 1) / th));
+        double flops = 0;
+        const Timing eig = best_of(3, [&] { flops = eigen_gemms(st.gemm_rows, P, th, reps); });
+        if (th == 1) std::printf("[gemm] tile %d -> GEMMs of %d x %d x %d and %d x %d x %d\n", st.tile, st.gemm_rows, 2 * P,
+                                 st.gemm_rows, st.gemm_rows, P, st.gemm_rows);
+        std::printf("[gemm] %d thread(s): grid %.1f GFLOP/s wall, %.1f per CPU-second (%lld pairs in %.2f s); "
+                    "Eigen GEMMs of the same shapes %.1f GFLOP/s wall, %.1f per CPU-second -> ratio %.0f%% (wall), "
+                    "%.0f%% (CPU)\n",
+                    th, st.gemm_flops / ours.wall / 1e9, st.gemm_flops / ours.cpu / 1e9, (long long)st.pairs, ours.wall,
+                    flops / eig.wall / 1e9, flops / eig.cpu / 1e9, 100 * (st.gemm_flops / ours.wall) / (flops / eig.wall),
+                    100 * (st.gemm_flops / ours.cpu) / (flops / eig.cpu));
     }
 
     // 2. Per-pair reference loop on a sample of pairs, extrapolated to the whole grid.
     {
         const int rows = pc.frames - k + 1;
         const int sample = 20000;
-        const auto t0 = Clock::now();
         double sink = 0;
-        for (int n = 0; n < sample; ++n) {
-            const int i = int((n * 7919LL) % rows), j = k - 1 + int((n * 104729LL) % rows);
-            sink += window_distance_reference(pc, i, pc, j, k);
-        }
-        const double per_pair = seconds_since(t0) / sample;
+        const Timing ref = best_of(1, [&] {
+            for (int n = 0; n < sample; ++n) {
+                const int i = int((n * 7919LL) % rows), j = k - 1 + int((n * 104729LL) % rows);
+                sink += window_distance_reference(pc, i, pc, j, k);
+            }
+        });
+        const double per_pair = ref.wall / sample;
         const double ref_total = per_pair * double(rows) * rows;
-        const GridStats st1 = for_each_grid_tile({pc}, k, tile, [](const GridTile&) {}, {}, 1, 1);
-        const GridStats stn = for_each_grid_tile({pc}, k, tile, [](const GridTile&) {}, {}, 1, threads);
+        const double ref_total_cpu = ref.cpu / sample * double(rows) * rows;
+        const Timing g1 = best_of(2, [&] { for_each_grid_tile({pc}, k, tile, [](const GridTile&) {}, {}, 1, 1); });
+        const Timing gn = best_of(2, [&] { for_each_grid_tile({pc}, k, tile, [](const GridTile&) {}, {}, 1, threads); });
         std::printf("[reference] %.2f us per pair -> %.1f s for the %d x %d grid (extrapolated from %d pairs; sum %.3g)\n",
                     per_pair * 1e6, ref_total, rows, rows, sample, sink);
-        std::printf("[reference] grid %.2f s on 1 thread: %.0fx faster; %.2f s on %d threads: %.0fx faster\n", st1.seconds,
-                    ref_total / st1.seconds, stn.seconds, threads, ref_total / stn.seconds);
+        std::printf("[reference] grid %.2f s on 1 thread: %.0fx faster (%.0fx per CPU-second); %.2f s on %d threads: "
+                    "%.0fx faster\n",
+                    g1.wall, ref_total / g1.wall, ref_total_cpu / g1.cpu, gn.wall, threads, ref_total / gn.wall);
     }
 
     // 3. Scale sweep, each size in its own process.

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <map>
 
+#include "mograph/asf_amc.hpp"
 #include "mograph/bvh.hpp"
 #include "mograph/distance_grid.hpp"
 #include "mograph/error.hpp"
@@ -152,6 +153,18 @@ TEST(DistanceGrid, RealDataMatchesReference) {
     expect_matches_reference({a, b, c}, 10, 5, 1e-4);
 }
 
+TEST(DistanceGrid, AsfAmcWalksMatchReference) {
+    // CMU subject 16 walks (the graph's real data), at 30 fps as the graph uses them.
+    MOGRAPH_REQUIRE_MOCAP("cmu/asf_amc/16.asf");
+    MOGRAPH_REQUIRE_MOCAP("cmu/asf_amc/16_12.amc");
+    MOGRAPH_REQUIRE_MOCAP("cmu/asf_amc/16_13.amc");
+    const std::string asf = test::mocap("cmu/asf_amc/16.asf");
+    const PointClouds a = motion_points(resample(load_asf_amc(asf, test::mocap("cmu/asf_amc/16_12.amc")), 30));
+    const PointClouds b = motion_points(resample(load_asf_amc(asf, test::mocap("cmu/asf_amc/16_13.amc")), 30));
+    ASSERT_GT(a.frames, 60);
+    expect_matches_reference({a, b}, 10, 5, 1e-4);
+}
+
 TEST(DistanceGrid, RigidlyMovedCopyIsAtDistanceZero) {
     const PointClouds& a = walker_points();
     const PointClouds b = moved_copy(a, PlanarTransform{2.2, 5.0, -3.0});
@@ -196,14 +209,17 @@ TEST(DistanceGrid, HaloHoldsTheNeighbours) {
     const auto g = full_grids({a}, 10, 50);
     const FullGrid& full = g.at({0, 0});
     int tiles = 0;
-    for_each_grid_tile({a}, 10, 50, [&](const GridTile& t) {
+    const GridStats st = for_each_grid_tile({a}, 10, 50, [&](const GridTile& t) {
         ++tiles;
         EXPECT_EQ(t.i0, std::max(0, t.core_i0 - 1));
         EXPECT_EQ(t.j0, std::max(9, t.core_j0 - 1));
         for (int i = t.i0; i < t.i0 + t.rows; ++i)
             for (int j = t.j0; j < t.j0 + t.cols; ++j) ASSERT_FLOAT_EQ(t.at(i, j), full.at(i, j, 10));
     }, {}, 1);
-    EXPECT_EQ(tiles, 12 * 12);  // 592 windows in tiles of 50
+    // 592 windows in tiles of 50, grown to fill the GEMM padding
+    EXPECT_GE(st.tile, 50);
+    const int per_side = (592 + st.tile - 1) / st.tile;
+    EXPECT_EQ(tiles, per_side * per_side);
 }
 
 TEST(DistanceGrid, BadInput) {

@@ -391,6 +391,10 @@ GridStats for_each_grid_tile(const std::vector<PointClouds>& clips, int window, 
     if (tile < 1) throw InputError("distance grid: the tile size must be at least 1");
     if (halo < 0) throw InputError("distance grid: the halo must not be negative");
     const Features F = make_features(clips, window);
+    // A full tile's GEMM has tile + 2 halo + k - 1 rows, padded to kPad: grow the tile to fill
+    // the padding instead of wasting it (the result does not depend on the tile size).
+    const int gemm_rows = padded(tile + 2 * halo + window - 1);
+    tile = gemm_rows - 2 * halo - (window - 1);
     const std::vector<Task> tasks = make_tasks(clips, window, tile, halo);
 
     int n = threads;
@@ -402,6 +406,8 @@ GridStats for_each_grid_tile(const std::vector<PointClouds>& clips, int window, 
 #endif
     GridStats st;
     st.threads = n;
+    st.tile = tile;
+    st.gemm_rows = gemm_rows;
     std::vector<Scratch> scratch(n);
     const size_t T = tasks.size();
     auto visit_task = [&](size_t q, const std::vector<float>& d) {
@@ -505,14 +511,6 @@ GridStats for_each_grid_tile(const std::vector<PointClouds>& clips, int window, 
     for (const Scratch& s : scratch) st.gemm_seconds += s.gemm_seconds;
     st.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     return st;
-}
-
-double grid_gemm_flops(const std::vector<PointClouds>& clips, int window, int tile) {
-    check_clips(clips, window);
-    double flops = 0;
-    for (const Task& t : make_tasks(clips, window, tile, 0))
-        flops += 2.0 * (t.rows + window - 1) * double(t.cols + window - 1) * (5.0 * clips[0].points);
-    return flops;
 }
 
 double window_distance_reference(const PointClouds& a, int i, const PointClouds& b, int j, int window,

@@ -17,6 +17,11 @@
 // for a tile are three float GEMMs of per-frame features (depth 2P, 2P, P); the window sums along
 // the diagonals and the centroid terms (double) are elementwise. sqrt(dot^2 + cross^2) is the
 // value of the cross term at Eq.1's optimal theta = atan2(cross, dot), so no trig per pair.
+// Accuracy: within 1e-4 of the double per-pair reference, relative to max(D, 1 % of the median D)
+// (tests: walker, CMU BVH and ASF/AMC). Bits: identical for any tile size, halo and thread count
+// on one build; a build with other SIMD (WASM, AVX) sums the float GEMMs in another order, so grid
+// values may differ in the last bits there (find_transitions recomputes the distances and
+// alignments it returns in double, which do not).
 #pragma once
 #include <cstdint>
 #include <functional>
@@ -48,12 +53,15 @@ struct GridStats {
     double seconds = 0;       // wall time of for_each_grid_tile (visitor included)
     double gemm_seconds = 0;  // summed over threads
     int threads = 1;
+    int tile = 0;             // the tile edge used: the one asked for, grown to fill the GEMM padding
+    int gemm_rows = 0;        // rows (= columns) of a full tile's GEMMs
 };
 
 // Visit every tile of the grid of all clips against all clips (pairs (a, b) in order, then row
 // tiles, then column tiles), calling `visit` on the calling thread in that order. Tiles are
 // computed by `threads` workers (0 = hardware concurrency, at most 8; the WASM build without
-// pthreads uses 1); the distances do not depend on the thread count. Memory: O(points x frames)
+// pthreads uses 1); the distances do not depend on the thread count, the tile size or the halo.
+// The tile edge is grown so a full tile's GEMM dimension is a whole number of kernel panels. Memory: O(points x frames)
 // features plus O(threads x tile^2) per-tile buffers. Validates with check_clips (InputError).
 GridStats for_each_grid_tile(const std::vector<PointClouds>& clips, int window, int tile, const TileVisitor& visit,
                              const Progress& progress = {}, int halo = 0, int threads = 0);
@@ -62,8 +70,5 @@ GridStats for_each_grid_tile(const std::vector<PointClouds>& clips, int window, 
 // weighted squared residuals. Kept as the reference for tests and to refine chosen transitions.
 double window_distance_reference(const PointClouds& a, int i, const PointClouds& b, int j, int window,
                                  PlanarTransform* align_out = nullptr);
-
-// GEMM floating-point operations the grid performs for these clips (for benchmarks).
-double grid_gemm_flops(const std::vector<PointClouds>& clips, int window, int tile);
 
 }  // namespace mograph
