@@ -127,6 +127,9 @@ public:
     }
     val trainChunk(int n) { return guarded([&] { return json_val(s_.train_chunk(n)); }); }
     std::string qHash() { return s_.q_hash(); }
+    val loadPolicy(const std::string& policy) {
+        return guarded([&] { return json_val(s_.load_policy(parse(policy))); });
+    }
     val valueIteration() { return guarded([&] { return json_val(s_.value_iteration()); }); }
 
     // ---- replay, export, steering ----
@@ -176,6 +179,7 @@ EMSCRIPTEN_BINDINGS(mograph) {
         .function("startTraining", &JsSession::startTraining)
         .function("trainChunk", &JsSession::trainChunk)
         .function("qHash", &JsSession::qHash)
+        .function("loadPolicy", &JsSession::loadPolicy)
         .function("valueIteration", &JsSession::valueIteration)
         .function("buildGraph", &JsSession::buildGraph)
         .function("gridImage", &JsSession::gridImage)

@@ -9,12 +9,15 @@ import { GridView } from './panels/grid-view.js';
 import { RowsEditor, Compass, PRESETS } from './panels/schedule.js';
 import { DataPanel, readParams, sortForLoading } from './panels/data.js';
 import { Messages } from './panels/messages.js';
+import { ServerApi } from './server-api.js';
 
 const $ = (id) => document.getElementById(id);
 const status = (window.appStatus = {
   ready: false, error: null, webgl: 0, framesDrawn: 0, rafCount: 0, busy: null,
   motions: [], graph: null, clip: null, training: null, curvePoints: 0, hash: null,
   replay: null, errors: 0, lastError: null, steering: false,
+  // Compute on mograph-server: available once GET /api/health answers; ids and the server's hash.
+  server: { available: false, mode: 'browser', graphId: null, summary: null, policyId: null, qHash: null },
 });
 const messages = new Messages($('messages'));
 const setStatus = (text) => { $('status').textContent = text; };
@@ -94,17 +97,44 @@ async function afterLoad(r) {
   await buildGraph();
 }
 
+const buildProgress = (p, where = '') => {
+  $('build-progress').style.width = `${Math.round(p.fraction * 100)}%`;
+  setStatus(`${where}${p.stage} ${Math.round(p.fraction * 100)}%`);
+};
+
 async function buildGraph() {
+  if (status.server.mode === 'server') return buildGraphOnServer();
+  status.server.graphId = status.server.summary = null;
+  await showGraph(() => worker.call('buildGraph', { params: readParams(), gridSize: 400 }, (p) => buildProgress(p)), 'browser');
+}
+
+// The server builds (or finds: ids are content hashes) the graph; the worker's Session loads its
+// bytes, so the graph, grid and 3D views and training/replay here work on it unchanged.
+async function buildGraphOnServer() {
+  const dataset = $('server-dataset').value || 'walker';
+  await showGraph(async () => {
+    const t0 = performance.now();
+    const g = await api.buildGraph([dataset], readParams(), (p) => buildProgress(p, 'server: '));
+    const r = await worker.call('loadGraph', { bytes: g.bytes, name: `server graph ${g.id}`, gridSize: 400 }, null, [g.bytes]);
+    status.server.graphId = g.id;
+    status.server.summary = { nodes: g.summary.node_count, edges: g.summary.edge_count, transitions: g.summary.transition_count };
+    status.motions = r.motions;
+    data.showMotions(r.motions);
+    return { ...r, seconds: (performance.now() - t0) / 1000, where: ` on the server (${dataset}, graph ${g.id.slice(0, 8)}…)` };
+  }, 'server');
+  await showMotion(0);
+}
+
+async function showGraph(compute, source) {
   $('build-progress').style.width = '0';
   $('graph-summary').textContent = 'building…';
   setStatus('building the motion graph…');
   try {
-    const r = await worker.call('buildGraph', { params: readParams(), gridSize: 400 },
-      (p) => { $('build-progress').style.width = `${Math.round(p.fraction * 100)}%`; setStatus(`${p.stage} ${Math.round(p.fraction * 100)}%`); });
-    status.graph = { ...r.summary, seconds: r.seconds };
+    const r = await compute();
+    status.graph = { ...r.summary, seconds: r.seconds, source };
     $('build-progress').style.width = '100%';
     const s = r.summary;
-    $('graph-summary').textContent = `${s.nodes} nodes, ${s.edges} edges (${s.transitions ?? '?'} transitions) in ${r.seconds.toFixed(2)} s`;
+    $('graph-summary').textContent = `${s.nodes} nodes, ${s.edges} edges (${s.transitions ?? '?'} transitions) in ${r.seconds.toFixed(2)} s${r.where ?? ''}`;
     graphView.setGraph(r.view);
     $('graph-note').textContent = r.view.note ?? `${s.nodes} nodes and ${s.edges} edges in the largest strongly connected component`;
     if (r.grid) await gridView.setGrid(r.grid);
@@ -121,8 +151,15 @@ async function buildGraph() {
 
 const data = new DataPanel({
   dropZone: $('drop-zone'), input: $('file-input'), walkerButton: $('walker-button'), list: $('motion-list'),
-  onWalker: () => job('loading', async () => afterLoad(await worker.call('loadWalker'))),
+  onWalker: () => job('loading', async () => {
+    if (status.server.mode === 'server') $('server-dataset').value = 'walker';
+    await afterLoad(await worker.call('loadWalker'));
+  }),
   onFiles: (files) => job('loading', async () => {
+    if (status.server.mode === 'server') {  // the server builds only its own datasets
+      setComputeMode('browser');
+      messages.info('uploaded files are computed in the browser (switched Compute to "in the browser")');
+    }
     setStatus(`reading ${files.length} file(s)…`);
     const sorted = sortForLoading(files);
     const payload = await Promise.all(sorted.map(async (f) => ({ name: f.name, bytes: await f.arrayBuffer() })));
@@ -140,6 +177,28 @@ const data = new DataPanel({
 });
 $('build-button').onclick = () => job('building', buildGraph);
 
+// ---- compute: in the browser | on the server --------------------------------------------------
+const api = new ServerApi();
+function setComputeMode(mode) {
+  status.server.mode = mode;
+  $(mode === 'server' ? 'compute-server' : 'compute-browser').checked = true;
+  $('server-dataset').hidden = mode !== 'server';
+}
+for (const id of ['compute-browser', 'compute-server']) $(id).onchange = () => setComputeMode($('compute-server').checked ? 'server' : 'browser');
+// Enabled only when the page comes from mograph-server; a plain static server keeps the tooltip.
+const serverCheck = api.health().then(async (h) => {
+  if (!h) { $('compute-switch').classList.add('off'); return; }
+  const { datasets: sets } = await api.json('/datasets');
+  const select = $('server-dataset');
+  for (const d of sets) {
+    if (d.motions) for (const m of d.motions) select.append(new Option(`${d.name} · ${m.name}`, m.id));
+    else select.append(new Option(d.kind === 'builtin' ? 'built-in walker' : `${d.name} (${d.format})`, d.id));
+  }
+  status.server.available = true;
+  $('compute-server').disabled = false;
+  $('compute-switch').title = `mograph-server answers (graph format ${h.graph_format_version}): build graphs and train policies there`;
+}).catch((e) => reportError(e));
+
 // ---- training ---------------------------------------------------------------------------------
 // A preset also sets a replay that visits its directions in order (exp 2-2 draws a square).
 for (const b of document.querySelectorAll('[data-preset]')) b.onclick = () => {
@@ -149,6 +208,7 @@ for (const b of document.querySelectorAll('[data-preset]')) b.onclick = () => {
 };
 
 async function train() {
+  if (status.server.mode === 'server') return trainOnServer();
   if (!status.graph) throw new Error('build a motion graph first (Data → Build graph)');
   const spec = { schedule: trainRows.text(), mode: $('t-mode').value, seed: Number($('t-seed').value), max_steps: Number($('t-steps').value) };
   resetLearning();
@@ -169,6 +229,45 @@ async function train() {
     setStatus('trained');
   } finally {
     $('cancel-button').disabled = true;
+    if (status.training) status.training.running = false;
+  }
+  await replay();
+}
+// The server trains (or finds) the policy; the Session here loads it and replays it. Its Q-table
+// hash is recomputed here from the loaded values, so the two hashes agree only if every bit came.
+async function trainOnServer() {
+  if (!status.server.graphId || status.graph?.source !== 'server')
+    throw new Error('build the graph on the server first (Compute: on the server, then Data → Build graph)');
+  const spec = { schedule: trainRows.text(), mode: $('t-mode').value, seed: Number($('t-seed').value),
+    params: { max_steps: Number($('t-steps').value) } };
+  resetLearning();
+  const total = trainRows.total();
+  status.training = { done: 0, total, running: true, episodesPerSecond: 0, where: 'server' };
+  setStatus('training on the server…');
+  const t0 = performance.now();
+  try {
+    const p = await api.trainPolicy(status.server.graphId, spec, (pr) => {
+      status.training.done = Math.round(pr.fraction * total);
+      $('train-progress').style.width = `${Math.round(pr.fraction * 100)}%`;
+      $('train-note').textContent = `server: ${pr.stage} ${Math.round(pr.fraction * 100)}%`;
+    });
+    const seconds = (performance.now() - t0) / 1000;
+    curve.add(p.policy.learning_curve);
+    status.curvePoints = curve.points;
+    const loaded = await worker.call('loadPolicy', { policy: p.policy });
+    Object.assign(status.server, { policyId: p.id, qHash: p.policy.q_hash });
+    status.hash = loaded.hash;
+    Object.assign(status.training, { done: p.policy.episodes, running: false, seconds, cancelled: false });
+    $('train-progress').style.width = '100%';
+    const same = loaded.hash === p.policy.q_hash;
+    $('train-note').textContent = `${p.policy.episodes} episodes on the server (${seconds.toFixed(2)} s with the download) · ` +
+      `Q-table here ${loaded.hash}, server ${p.policy.q_hash}${same ? ' (same bits)' : ' (DIFFERENT)'}`;
+    if (!same) reportError(`the loaded Q-table hash ${loaded.hash} differs from the server's ${p.policy.q_hash}`);
+    setStatus('trained on the server');
+  } catch (e) {
+    setStatus('training on the server failed');
+    throw e;
+  } finally {
     if (status.training) status.training.running = false;
   }
   await replay();
@@ -277,10 +376,11 @@ setStatus('loading the WASM core…');
 try {
   await worker.call('init');
   await job('loading', async () => afterLoad(await worker.call('loadWalker')));
+  await serverCheck;
   status.ready = status.webgl > 0;
   setStatus('ready');
 } catch (e) {
   status.error = String(e?.message ?? e);
   reportError(e);
 }
-window.app = { worker, view, playback, curve, graphView, gridView, trainRows, replayRows, messages };
+window.app = { worker, api, view, playback, curve, graphView, gridView, trainRows, replayRows, messages };

@@ -34,6 +34,15 @@ function transferables(value, out = []) {
   return out;
 }
 
+// What the graph and grid panels draw of the session's current graph.
+function graphViews(summary, seconds, gridSize) {
+  const view = check(session.graphView());
+  // The grid image is a view: if it fails, the graph still stands.
+  let grid = null, gridError = null;
+  try { grid = check(session.gridImage(gridSize ?? 512)); } catch (e) { gridError = String(e.message ?? e); }
+  return { summary, view, grid, gridError, seconds };
+}
+
 const yieldToEvents = () => new Promise((r) => setTimeout(r, 0));
 const now = () => performance.now();
 
@@ -54,12 +63,17 @@ const commands = {
   async buildGraph({ params, gridSize }, progress) {
     const t0 = now();
     const summary = check(session.buildGraph(JSON.stringify(params ?? {}), (stage, fraction) => progress({ stage, fraction })));
-    const seconds = (now() - t0) / 1000;
-    const view = check(session.graphView());
-    // The grid image is a view: if it fails, the graph still stands.
-    let grid = null, gridError = null;
-    try { grid = check(session.gridImage(gridSize ?? 512)); } catch (e) { gridError = String(e.message ?? e); }
-    return { summary, view, grid, gridError, seconds };
+    return graphViews(summary, (now() - t0) / 1000, gridSize);
+  },
+  // A graph built by mograph-server (graph_io binary from GET /api/graphs/{id}/graph).
+  async loadGraph({ bytes, name, gridSize }) {
+    const t0 = now();
+    const summary = check(session.loadGraph(new Uint8Array(bytes), name ?? 'server graph'));
+    return { ...graphViews(summary, (now() - t0) / 1000, gridSize), motions: check(session.motions()) };
+  },
+  // A policy trained by mograph-server (GET /api/policies/{id}); replays then run here on it.
+  async loadPolicy({ policy }) {
+    return check(session.loadPolicy(JSON.stringify(policy)));
   },
   // Trains in chunks, posting the learning curve as it grows.
   async train({ spec, chunk }, progress) {

@@ -265,6 +265,23 @@ nlohmann::json Session::train_chunk(int n) {
 
 std::string Session::q_hash() const { return impl_->policy ? q_table_hash(*impl_->policy) : std::string(); }
 
+nlohmann::json Session::load_policy(const nlohmann::json& j) {
+    const MotionGraph& g = impl_->need_graph();
+    const nlohmann::json& pj = j.is_object() && j.contains("policy") ? j["policy"] : j;
+    auto policy = std::make_unique<Policy>(policy_from_json(pj, "policy"));
+    check_policy_matches(*policy, g);
+    EnvOptions eo;  // the environment the server trained it in (pipeline.cpp's make_env)
+    eo.mode = policy->mode;
+    if (policy->mode == StateMode::Relative) eo.bins = policy->bins;
+    auto env = std::make_unique<Environment>(g, eo);
+    impl_->drop_learning();
+    impl_->env = std::move(env);
+    impl_->policy = std::move(policy);
+    const Policy& p = *impl_->policy;
+    return {{"hash", q_table_hash(p)}, {"mode", mode_name(p.mode)}, {"contexts", p.contexts()},
+            {"episodes", p.episodes}, {"schedule", p.schedule}};
+}
+
 nlohmann::json Session::value_iteration() {
     const MotionGraph& g = impl_->need_graph();
     // The exact optimum exists for relative mode: switch to it (keeping bins if relative already).

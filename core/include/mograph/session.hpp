@@ -106,6 +106,10 @@ public:
     // in this chunk}.
     nlohmann::json train_chunk(int n);
     std::string q_hash() const;  // hex FNV-1a of the Q-table; "" when not trained
+    // Use a policy trained elsewhere (the server's GET /api/policies/{id}, or its "policy" field:
+    // policy_to_json). It must fit the current graph (graph_shape). Returns {hash, mode,
+    // contexts, episodes, schedule}; replays then run on it as on a policy trained here.
+    nlohmann::json load_policy(const nlohmann::json& policy);
     // Exact optimum for relative mode: {iterations, max_delta}; the policy switches to it.
     nlohmann::json value_iteration();
 

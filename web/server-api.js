@@ -1,0 +1,63 @@
+// The page's side of mograph-server's REST API (docs/server.md): graphs and policies computed on
+// the server, then loaded into the worker's Session. Every error the server sends as JSON
+// {"error"} becomes a thrown Error with its sentence.
+const POLL_MS = 150;
+
+export class ServerApi {
+  constructor(base = '/api') { this.base = base; }
+
+  async #fetch(path, init = {}) {
+    let res;
+    try {
+      res = await fetch(`${this.base}${path}`, init);
+    } catch (e) {
+      throw new Error(`the server did not answer ${path}: ${e.message}`);
+    }
+    if (res.ok) return res;
+    let text = '';
+    try { text = (await res.json()).error ?? ''; } catch { /* not JSON */ }
+    throw new Error(`server: ${text || `HTTP ${res.status} for ${path}`}`);
+  }
+
+  async json(path) { return (await this.#fetch(path)).json(); }
+  async bytes(path) { return (await this.#fetch(path)).arrayBuffer(); }
+  async post(path, body) {
+    const res = await this.#fetch(path, { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify(body) });
+    return res.json();
+  }
+
+  // null when there is no mograph-server behind the page (a plain static server).
+  async health() {
+    try {
+      const res = await fetch(`${this.base}/health`, { cache: 'no-store' });
+      if (!res.ok) return null;
+      const h = await res.json();
+      return h?.status === 'ok' ? h : null;
+    } catch {
+      return null;
+    }
+  }
+
+  // A POST that may answer 202 with a job: poll it until done, reporting {stage, progress}.
+  async #finish(answer, onProgress) {
+    if (answer.state === 'done') return answer.id;
+    const statusPath = `/jobs/${answer.id}`;  // = answer.status_url without the /api prefix
+    for (;;) {
+      const st = await this.json(statusPath);
+      if (st.state === 'failed') throw new Error(`server: ${st.error ?? 'the job failed'}`);
+      if (st.state === 'done') return answer.id;
+      onProgress?.({ stage: st.stage ?? st.state, fraction: Number(st.progress ?? 0) });
+      await new Promise((r) => setTimeout(r, POLL_MS));
+    }
+  }
+
+  async buildGraph(datasets, params, onProgress) {
+    const id = await this.#finish(await this.post('/graphs', { datasets, params }), onProgress);
+    return { id, summary: await this.json(`/graphs/${id}`), bytes: await this.bytes(`/graphs/${id}/graph`) };
+  }
+
+  async trainPolicy(graphId, spec, onProgress) {
+    const id = await this.#finish(await this.post(`/graphs/${graphId}/policies`, spec), onProgress);
+    return { id, policy: await this.json(`/policies/${id}`) };
+  }
+}
