@@ -337,7 +337,7 @@ TEST(GraphIo, MalformedBinaryNeverCrashes) {
 // ---------------------------------------------------------------- command line
 namespace {
 int run(const std::string& args, std::string& output) {
-    const std::string log = ::testing::TempDir() + "mograph_graph_cli.log";
+    const std::string log = test::scratch_dir() + "cli.log";
     int status = std::system((std::string(MOGRAPH_CLI) + " " + args + " > " + log + " 2>&1").c_str());
     output = test::read_file(log);
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -345,7 +345,7 @@ int run(const std::string& args, std::string& output) {
 }  // namespace
 
 TEST(GraphCli, BuildThenSynthesize) {
-    const std::string dir = ::testing::TempDir();
+    const std::string dir = test::scratch_dir();
     std::string out;
     ASSERT_EQ(run("graph build --walker-seconds 8 -o " + dir + "g.bin", out), 0) << out;
     EXPECT_NE(out.find("before SCC:"), std::string::npos) << out;
@@ -367,7 +367,7 @@ TEST(GraphCli, BuildThenSynthesize) {
 }
 
 TEST(GraphCli, GridImageWritesAPng) {
-    const std::string dir = ::testing::TempDir();
+    const std::string dir = test::scratch_dir();
     std::string out;
     ASSERT_EQ(run("graph grid-image --walker-seconds 6 --size 128 -o " + dir + "grid.png", out), 0) << out;
     const std::string png = test::read_file(dir + "grid.png");
@@ -378,7 +378,7 @@ TEST(GraphCli, GridImageWritesAPng) {
 }
 
 TEST(GraphCli, EmptyGraphAndBadFilesAreClearErrors) {
-    const std::string dir = ::testing::TempDir();
+    const std::string dir = test::scratch_dir();
     std::string out;
     EXPECT_EQ(run("graph build --walker-seconds 4 --threshold 1e-12 -o " + dir + "e.json", out), 2) << out;
     EXPECT_NE(out.find("empty graph: "), std::string::npos) << out;

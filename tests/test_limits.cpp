@@ -91,7 +91,7 @@ TEST(Limits, OverrideIsRestored) {
 }
 
 TEST(Limits, FileBytes) {
-    const std::string path = testing::TempDir() + "limits_100_bytes.bin";
+    const std::string path = mograph::test::scratch_dir() + "limits_100_bytes.bin";
     { std::ofstream(path, std::ios::binary) << std::string(100, 'x'); }
     LimitsOverride o;
     limits().max_file_bytes = 100;

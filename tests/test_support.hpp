@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <unistd.h>
 
 namespace mograph::test {
 
@@ -28,6 +29,16 @@ inline std::string read_file(const std::string& path) {
     std::ostringstream s;
     s << in.rdbuf();
     return s.str();
+}
+
+// A fresh folder for this test's files ("/tmp/mograph-Suite.Name-PID/"): ctest runs tests in
+// parallel processes, so a shared file name in TempDir() would let them overwrite each other.
+inline std::string scratch_dir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string d = ::testing::TempDir() + "mograph-" + (info ? std::string(info->test_suite_name()) + "." + info->name() : "test") +
+                    "-" + std::to_string(::getpid()) + "/";
+    std::filesystem::create_directories(d);
+    return d;
 }
 
 inline std::string test_data(const std::string& rel) { return std::string(MOGRAPH_TEST_DATA) + "/" + rel; }
