@@ -1,4 +1,4 @@
-// mograph-server: the REST API and the web app over HTTP (see docs/server.md).
+// mograph-server: the REST API and the web app over HTTP (the README section "mograph-server" documents it).
 #include <CLI/CLI.hpp>
 
 #include <csignal>

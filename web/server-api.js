@@ -1,4 +1,4 @@
-// The page's side of mograph-server's REST API (docs/server.md): graphs and policies computed on
+// The page's side of mograph-server's REST API (documented in the README): graphs and policies computed on
 // the server, then loaded into the worker's Session. Every error the server sends as JSON
 // {"error"} becomes a thrown Error with its sentence.
 const POLL_MS = 150;
