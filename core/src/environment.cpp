@@ -11,13 +11,6 @@ namespace mograph {
 namespace {
 constexpr double kTwoPi = 2.0 * det::kPi;
 
-double wrap(double a) {
-    a = std::fmod(a, kTwoPi);
-    if (a < 0) a += kTwoPi;
-    if (a >= kTwoPi) a = 0;
-    return a;
-}
-
 // Joint j's ground offset from the root in frame f, in that frame's heading frame (yaw_of root).
 void local_joint_offset(const Motion& m, int f, int j, double& ox, double& oz) {
     std::vector<Vec3> p = forward_kinematics(m, f);
@@ -53,7 +46,7 @@ Pose step_pose(const Pose& p, const GraphEdge& e) {
     return q;
 }
 
-double relative_angle(double target_angle, double yaw) { return wrap(target_angle + yaw); }
+double relative_angle(double target_angle, double yaw) { return det::wrap_two_pi(target_angle + yaw); }
 
 Environment::Environment(const MotionGraph& g, const EnvOptions& opt) : g_(&g), opt_(opt) {
     if (g.node_count() == 0 || g.edge_count() == 0)
@@ -156,7 +149,7 @@ double Environment::reward(int e, double yaw, double target_angle) const {
 
 int Environment::bin_of(double rho) const {
     const double w = kTwoPi / opt_.bins;
-    long k = long(std::floor(wrap(rho) / w + 0.5));
+    long k = long(std::floor(det::wrap_two_pi(rho) / w + 0.5));
     return int(k % opt_.bins);
 }
 

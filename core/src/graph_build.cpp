@@ -20,13 +20,6 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-double wrap_angle(double a) {
-    const double two_pi = 2 * det::kPi;
-    while (a > det::kPi) a -= two_pi;
-    while (a <= -det::kPi) a += two_pi;
-    return a;
-}
-
 std::string clip_label(const Motion& m, size_t c) {
     return "clip " + std::to_string(c) + " ('" + m.name + "')";
 }
@@ -87,7 +80,7 @@ void edge_motion(const Vec3& from_pos, const Quat& from_rot, const Vec3& to_pos,
     // (dx, dz) = yaw_rotation(h0)^-1 (wx, wz); yaw_rotation(h) maps (x, z) to (c x + s z, -s x + c z).
     dx = c * wx - s * wz;
     dz = s * wx + c * wz;
-    dyaw = wrap_angle(h1 - h0);
+    dyaw = det::wrap_pi(h1 - h0);
 }
 
 MotionGraph build_motion_graph(const std::vector<Motion>& input, const GraphParams& params,

@@ -54,34 +54,6 @@ std::vector<Vec3> forward_kinematics(const Motion& m, int f) {
     return pos;
 }
 
-PointClouds world_points(const Motion& m) {
-    PointClouds pc;
-    pc.frames = m.frames();
-    pc.points = m.joints();
-    pc.xyz.resize(size_t(pc.frames) * pc.points * 3);
-    pc.weight.assign(pc.points, 1.0f);
-    std::vector<Vec3> pos;
-    std::vector<Quat> rot;
-    for (int f = 0; f < pc.frames; ++f) {
-        forward_kinematics(m, f, pos, rot);
-        float* out = pc.xyz.data() + size_t(f) * pc.points * 3;
-        for (int j = 0; j < pc.points; ++j)
-            for (int k = 0; k < 3; ++k) out[3 * j + k] = float(pos[j][k]);
-    }
-    return pc;
-}
-
-PointClouds marker_points(const MarkerMotion& m) {
-    PointClouds pc;
-    pc.frames = m.frames();
-    pc.points = m.markers();
-    pc.xyz.resize(size_t(pc.frames) * pc.points * 3);
-    pc.weight.assign(pc.points, 1.0f);
-    for (size_t i = 0; i < m.position.size(); ++i)
-        for (int k = 0; k < 3; ++k) pc.xyz[3 * i + k] = float(m.position[i][k]);
-    return pc;
-}
-
 Quat slerp(const Quat& a, const Quat& b0, double t) {
     Quat b = b0;
     double d = a.dot(b);

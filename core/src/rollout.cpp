@@ -11,12 +11,7 @@
 
 namespace mograph {
 
-double angle_difference(double a, double b) {
-    double d = std::fmod(b - a, 2 * det::kPi);
-    if (d <= -det::kPi) d += 2 * det::kPi;
-    if (d > det::kPi) d -= 2 * det::kPi;
-    return d;
-}
+double angle_difference(double a, double b) { return det::wrap_pi(b - a); }
 
 RolloutResult rollout(const Environment& env, const Policy& pol, const Schedule& replay, const RolloutOptions& opt) {
     const MotionGraph& g = env.graph();

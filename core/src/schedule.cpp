@@ -14,12 +14,6 @@ namespace {
 
 constexpr double kTwoPi = 2.0 * det::kPi;
 
-double wrap_angle(double a) {
-    a = std::fmod(a, kTwoPi);
-    if (a < 0) a += kTwoPi;
-    if (a >= kTwoPi) a = 0;  // fmod of a value a hair below 2 pi, plus 2 pi, can round up
-    return a;
-}
 
 bool same_angle(double a, double b) {
     double d = std::fabs(a - b);
@@ -145,19 +139,19 @@ double parse_direction(const std::string& token) {
         std::string num = t.substr(0, t.size() - 3);
         if (!parse_number(num, v)) throw InputError("'" + token + "' is not an angle in degrees");
         double q = v / 90.0;
-        if (q == std::floor(q) && std::fabs(q) < 1e6) return wrap_angle(std::fmod(q, 4.0) * det::kHalfPi);
-        return wrap_angle(v * (det::kPi / 180.0));
+        if (q == std::floor(q) && std::fabs(q) < 1e6) return det::wrap_two_pi(std::fmod(q, 4.0) * det::kHalfPi);
+        return det::wrap_two_pi(v * (det::kPi / 180.0));
     }
     if (ends("rad")) {
         std::string num = t.substr(0, t.size() - 3);
         if (!parse_number(num, v)) throw InputError("'" + token + "' is not an angle in radians");
-        return wrap_angle(v);
+        return det::wrap_two_pi(v);
     }
     throw InputError("unknown direction '" + token + "': use +x, -x, +z, -z, an angle like 30deg, or 0.5rad");
 }
 
 std::string direction_label(double angle) {
-    angle = wrap_angle(angle);
+    angle = det::wrap_two_pi(angle);
     const char* axes[] = {"+x", "+z", "-x", "-z"};
     for (int k = 0; k < 4; ++k)
         if (same_angle(angle, k * det::kHalfPi)) return axes[k];
@@ -179,7 +173,7 @@ std::vector<double> Schedule::directions() const {
 int Schedule::direction_index(double angle) const {
     auto d = directions();
     for (size_t i = 0; i < d.size(); ++i)
-        if (same_angle(d[i], wrap_angle(angle))) return int(i);
+        if (same_angle(d[i], det::wrap_two_pi(angle))) return int(i);
     return -1;
 }
 

@@ -171,4 +171,22 @@ inline double pow(double a, double b) {
     return exp(b * log(a));
 }
 
+// An angle wrapped into [0, 2 pi). fmod is exact, so this gives the same bits everywhere.
+inline double wrap_two_pi(double a) {
+    const double two_pi = 2.0 * kPi;
+    a = std::fmod(a, two_pi);
+    if (a < 0) a += two_pi;
+    if (a >= two_pi) a = 0;  // a hair below 0, plus 2 pi, can round up to 2 pi
+    return a;
+}
+
+// An angle wrapped into (-pi, pi]: a heading change.
+inline double wrap_pi(double a) {
+    const double two_pi = 2.0 * kPi;
+    a = std::fmod(a, two_pi);
+    if (a <= -kPi) a += two_pi;
+    if (a > kPi) a -= two_pi;
+    return a;
+}
+
 }  // namespace mograph::det

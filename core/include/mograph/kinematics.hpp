@@ -19,9 +19,6 @@ double yaw_of(const Quat& q);
 std::vector<Vec3> forward_kinematics(const Motion& m, int f);
 // World positions and world rotations of every joint in frame f.
 void forward_kinematics(const Motion& m, int f, std::vector<Vec3>& pos, std::vector<Quat>& rot);
-// All frames: frames × joints × 3 floats (weights 1).
-PointClouds world_points(const Motion& m);
-PointClouds marker_points(const MarkerMotion& m);
 
 // Resample to `fps`: rotations slerp, root position lerp. Frame 0 stays; the last sample is the
 // last time <= duration. Throws InputError for fps <= 0 or an empty motion.
