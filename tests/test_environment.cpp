@@ -10,15 +10,12 @@
 #include "mograph/schedule.hpp"
 #include "mograph/synthesis.hpp"
 #include "mograph/synthetic.hpp"
+#include "hand_graphs.hpp"
 
 using namespace mograph;
 
 namespace {
-GraphEdge edge(int from, int to, double dx, double dz, double dyaw, double dur = 1.0) {
-    GraphEdge e;
-    e.from = from; e.to = to; e.dx = dx; e.dz = dz; e.dyaw = dyaw; e.duration = dur; e.frames = 30;
-    return e;
-}
+using test::edge;
 MotionGraph ring() {  // 2 nodes, a straight edge and a left/right turning one each way
     MotionGraph g;
     g.nodes.resize(2);

@@ -19,15 +19,12 @@
 #include "mograph/synthetic.hpp"
 #include "mograph/value_iteration.hpp"
 #include "test_support.hpp"
+#include "hand_graphs.hpp"
 
 using namespace mograph;
 
 namespace {
-GraphEdge edge(int from, int to, double dx, double dz, double dyaw, double dur = 1.0) {
-    GraphEdge e;
-    e.from = from; e.to = to; e.dx = dx; e.dz = dz; e.dyaw = dyaw; e.duration = dur; e.frames = 30;
-    return e;
-}
+using test::edge;
 // One node; walk 1 m forward, or turn a quarter left / right while walking 1 m.
 MotionGraph steerable() {
     MotionGraph g;

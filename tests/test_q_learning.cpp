@@ -6,15 +6,12 @@
 #include "mograph/error.hpp"
 #include "mograph/q_learning.hpp"
 #include "mograph/value_iteration.hpp"
+#include "hand_graphs.hpp"
 
 using namespace mograph;
 
 namespace {
-GraphEdge edge(int from, int to, double dx, double dz, double dyaw, double dur = 1.0) {
-    GraphEdge e;
-    e.from = from; e.to = to; e.dx = dx; e.dz = dz; e.dyaw = dyaw; e.duration = dur; e.frames = 30;
-    return e;
-}
+using test::edge;
 // Three nodes; edges go straight, veer, turn by a quarter turn (multiples of the 4-bin width so
 // the bin model is exact), with different lengths and durations.
 MotionGraph small_graph() {
