@@ -9,6 +9,7 @@
 #include "mograph/kinematics.hpp"
 #include "mograph/synthesis.hpp"
 #include "test_support.hpp"
+#include "pop_check.hpp"
 
 using namespace mograph;
 
@@ -22,12 +23,6 @@ std::vector<Motion> subject16() {
     return clips;
 }
 
-double jump(const Motion& m, int f) {
-    auto a = forward_kinematics(m, f - 1), b = forward_kinematics(m, f);
-    double best = 0;
-    for (size_t j = 0; j < a.size(); ++j) best = std::max(best, (b[j] - a[j]).norm());
-    return best;
-}
 }  // namespace
 
 TEST(GraphReal, Subject16WalksAtThePapersRatios) {
@@ -62,37 +57,20 @@ TEST(GraphReal, Subject16WalksAtThePapersRatios) {
 TEST(GraphReal, RandomWalkThroughSubject16HasNoPop) {
     MOGRAPH_REQUIRE_MOCAP("cmu/asf_amc/16.asf");
     MOGRAPH_REQUIRE_MOCAP("cmu/asf_amc/16_29.amc");
-    GraphParams p;
-    p.ratio = 0.5;
-    MotionGraph g = build_motion_graph(subject16(), p);
+    GraphParams params;
+    params.ratio = 0.5;
+    MotionGraph g = build_motion_graph(subject16(), params);
     ASSERT_GT(g.edge_count(), 0);
-    std::vector<double> jumps;
-    for (auto& m : g.clips)
-        for (int f = 1; f < m.frames(); ++f) jumps.push_back(jump(m, f));
-    std::nth_element(jumps.begin(), jumps.begin() + jumps.size() / 2, jumps.end());
-    const double median = jumps[jumps.size() / 2];
-
     std::vector<int> path = random_walk(g, 250, 16);
     ASSERT_EQ(path.size(), 250u);
     SynthesisTrace trace;
     Motion out = synthesize(g, path, {}, &trace);
-    double worst_join = 0, worst_inside = 0;
-    for (size_t n = 1; n < path.size(); ++n) {
-        int f = trace.edge_first_frame[n];
-        worst_join = std::max({worst_join, jump(out, f), jump(out, f + 1)});
-    }
-    int transitions = 0;
-    for (int e = 0; e < g.edge_count(); ++e) {
-        if (g.edges[e].kind != EdgeKind::Transition) continue;
-        ++transitions;
-        Motion m = edge_clip(g, e);
-        for (int f = 1; f < m.frames(); ++f) worst_inside = std::max(worst_inside, jump(m, f));
-    }
+    const test::Pops p = test::measure_pops(g, path, out, trace);
     std::printf("subject 16 (r = 50%%): median per-frame jump %.4f m; worst at %zu joins %.4f m (%.2fx); worst "
                 "inside %d transition clips %.4f m (%.2fx); shared-frame mismatch %.1e m\n",
-                median, path.size() - 1, worst_join, worst_join / median, transitions, worst_inside,
-                worst_inside / median, trace.max_join_error);
-    EXPECT_LE(worst_join, 3 * median);
-    EXPECT_LE(worst_inside, 3 * median);
+                p.median, path.size() - 1, p.worst_join, p.worst_join / p.median, p.transitions, p.worst_inside,
+                p.worst_inside / p.median, trace.max_join_error);
+    EXPECT_LE(p.worst_join, 3 * p.median);
+    EXPECT_LE(p.worst_inside, 3 * p.median);
     EXPECT_LT(trace.max_join_error, 1e-9);
 }

@@ -12,6 +12,7 @@
 #include "mograph/kinematics.hpp"
 #include "mograph/synthesis.hpp"
 #include "mograph/synthetic.hpp"
+#include "pop_check.hpp"
 
 using namespace mograph;
 
@@ -25,21 +26,6 @@ const MotionGraph& graph() {
     return g;
 }
 
-// Largest joint displacement between frame f-1 and frame f.
-double jump(const Motion& m, int f) {
-    auto a = forward_kinematics(m, f - 1), b = forward_kinematics(m, f);
-    double best = 0;
-    for (size_t j = 0; j < a.size(); ++j) best = std::max(best, (b[j] - a[j]).norm());
-    return best;
-}
-
-double median_jump(const std::vector<Motion>& clips) {
-    std::vector<double> v;
-    for (auto& m : clips)
-        for (int f = 1; f < m.frames(); ++f) v.push_back(jump(m, f));
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
-}
 }  // namespace
 
 TEST(Synthesis, EdgeClipsStartAndEndAtTheirNodes) {
@@ -123,29 +109,17 @@ TEST(Synthesis, LongPathJoinsStayExactWithoutDrift) {
 
 TEST(Synthesis, RandomWalkOnTheWalkerHasNoPop) {
     const MotionGraph& g = graph();
-    const double median = median_jump(g.clips);
     std::vector<int> path = random_walk(g, 300, 2024);
     ASSERT_EQ(path.size(), 300u);
     SynthesisTrace trace;
     Motion out = synthesize(g, path, {}, &trace);
-    double worst_join = 0, worst_inside = 0;
-    int transitions = 0;
-    for (size_t n = 1; n < path.size(); ++n) {
-        int f = trace.edge_first_frame[n];  // the shared frame; check the steps into and out of it
-        worst_join = std::max({worst_join, jump(out, f), jump(out, f + 1)});
-    }
-    for (int e = 0; e < g.edge_count(); ++e) {
-        if (g.edges[e].kind != EdgeKind::Transition) continue;
-        ++transitions;
-        Motion m = edge_clip(g, e);
-        for (int f = 1; f < m.frames(); ++f) worst_inside = std::max(worst_inside, jump(m, f));
-    }
+    const test::Pops p = test::measure_pops(g, path, out, trace);
     std::printf("walker: median per-frame jump %.4f m; worst at %zu joins %.4f m (%.2fx), worst inside %d "
                 "transition clips %.4f m (%.2fx)\n",
-                median, path.size() - 1, worst_join, worst_join / median, transitions, worst_inside,
-                worst_inside / median);
-    EXPECT_LE(worst_join, 3 * median);
-    EXPECT_LE(worst_inside, 3 * median);
+                p.median, path.size() - 1, p.worst_join, p.worst_join / p.median, p.transitions, p.worst_inside,
+                p.worst_inside / p.median);
+    EXPECT_LE(p.worst_join, 3 * p.median);
+    EXPECT_LE(p.worst_inside, 3 * p.median);
 }
 
 TEST(Synthesis, RandomWalkIsSeededAndConnected) {
