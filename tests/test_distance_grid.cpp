@@ -14,6 +14,7 @@
 #include "mograph/point_clouds.hpp"
 #include "mograph/synthetic.hpp"
 #include "test_support.hpp"
+#include "clouds.hpp"
 
 using namespace mograph;
 
@@ -85,16 +86,7 @@ void expect_matches_reference(const std::vector<PointClouds>& clips, int k, int 
     std::printf("  checked %d entries, worst relative error %.2e (median distance %.4g)\n", checked, worst, 100 * floor);
 }
 
-PointClouds moved_copy(const PointClouds& c, const PlanarTransform& t) {
-    PointClouds out = c;
-    for (size_t i = 0; i < c.xyz.size(); i += 3) {
-        const Vec3 p = t.apply(Vec3(c.xyz[i], c.xyz[i + 1], c.xyz[i + 2]));
-        out.xyz[i] = float(p.x());
-        out.xyz[i + 1] = float(p.y());
-        out.xyz[i + 2] = float(p.z());
-    }
-    return out;
-}
+using test::moved_copy;
 
 const PointClouds& walker_points() {
     static const PointClouds pc = motion_points(make_walker());

@@ -59,16 +59,7 @@ const PointClouds& walker_points() {
     return pc;
 }
 
-PointClouds moved_copy(const PointClouds& c, const PlanarTransform& t) {
-    PointClouds out = c;
-    for (size_t i = 0; i < c.xyz.size(); i += 3) {
-        const Vec3 p = t.apply(Vec3(c.xyz[i], c.xyz[i + 1], c.xyz[i + 2]));
-        out.xyz[i] = float(p.x());
-        out.xyz[i + 1] = float(p.y());
-        out.xyz[i + 2] = float(p.z());
-    }
-    return out;
-}
+using test::moved_copy;
 
 }  // namespace
 
@@ -285,6 +276,7 @@ TEST(Transitions, BadInput) {
 #include "stb/stb_image.h"
 
 #include "mograph/grid_image.hpp"
+#include "clouds.hpp"
 
 TEST(GridImage, ColoursAndMapping) {
     WalkerOptions o;
