@@ -13,6 +13,7 @@
 #include "mograph/point_clouds.hpp"
 #include "mograph/synthetic.hpp"
 #include "mograph/transitions.hpp"
+#include "clouds.hpp"
 
 using namespace mograph;
 
@@ -276,7 +277,6 @@ TEST(Transitions, BadInput) {
 #include "stb/stb_image.h"
 
 #include "mograph/grid_image.hpp"
-#include "clouds.hpp"
 
 TEST(GridImage, ColoursAndMapping) {
     WalkerOptions o;
