@@ -92,6 +92,7 @@ test('server mode: build the walker graph and train exp 1 on the server, replay 
 
   await page.click('[data-preset="exp1"]');
   await page.fill('#train-rows tr:first-child input[type=number]', '2000');
+  await page.selectOption('#t-mode', 'paper');  // the page defaults to relative mode
   await page.click('#train-button');
   await page.waitForFunction(() => window.appStatus.server.policyId && window.appStatus.replay && !window.appStatus.busy, null, { timeout: 120000 });
   s = await status();
