@@ -66,27 +66,47 @@ file(GLOB MOGRAPH_CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
 add_executable(mograph ${MOGRAPH_CLI_SOURCES})
 target_link_libraries(mograph PRIVATE mograph_core CLI11::CLI11 Threads::Threads)
 
-# ---- server ------------------------------------------------------------------------------------
-if(EXISTS ${CMAKE_SOURCE_DIR}/server/CMakeLists.txt)
-  add_subdirectory(server)
-endif()
-
-# ---- tests: one GoogleTest program per tests/test_*.cpp -------------------------------------
+# ---- tests: mograph_add_test() makes one GoogleTest program (used here and in server/) -------
 enable_testing()
 find_package(GTest REQUIRED)
 include(GoogleTest)
 get_filename_component(MOGRAPH_DEFAULT_DATA_DIR ${CMAKE_SOURCE_DIR}/../shared/mocap ABSOLUTE)
-file(GLOB MOGRAPH_TEST_SOURCES CONFIGURE_DEPENDS tests/test_*.cpp)
-foreach(src ${MOGRAPH_TEST_SOURCES})
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE mograph_core GTest::gtest_main Threads::Threads)
+
+# mograph_add_test(<name> SOURCES <file>... LIBRARIES <target>...
+#                  [DEFINITIONS <NAME=value>...] [DEPENDS <target>...])
+# Every test program links GoogleTest's main and threads, has tests/ on its include path, and
+# knows MOGRAPH_DEFAULT_DATA_DIR (the real CMU data, ../shared/mocap) and MOGRAPH_TEST_DATA
+# (tests/data). DEPENDS: programs the tests run (built first).
+function(mograph_add_test name)
+  cmake_parse_arguments(PARSE_ARGV 1 T "" "" "SOURCES;LIBRARIES;DEFINITIONS;DEPENDS")
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBRARIES} GTest::gtest_main Threads::Threads)
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
   target_compile_definitions(${name} PRIVATE
     MOGRAPH_DEFAULT_DATA_DIR="${MOGRAPH_DEFAULT_DATA_DIR}"
     MOGRAPH_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"
-    MOGRAPH_CLI="$<TARGET_FILE:mograph>")
-  add_dependencies(${name} mograph)
+    ${T_DEFINITIONS})
+  if(T_DEPENDS)
+    add_dependencies(${name} ${T_DEPENDS})
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+# ---- server ------------------------------------------------------------------------------------
+add_subdirectory(server)
+
+# ---- tests of the core (tests/test_*.cpp) and of the command line (tests/cli/test_*.cpp) -----
+file(GLOB MOGRAPH_TEST_SOURCES CONFIGURE_DEPENDS tests/test_*.cpp)
+foreach(src ${MOGRAPH_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  mograph_add_test(${name} SOURCES ${src} LIBRARIES mograph_core)
+endforeach()
+# Only these run the mograph binary.
+file(GLOB MOGRAPH_CLI_TEST_SOURCES CONFIGURE_DEPENDS tests/cli/test_*.cpp)
+foreach(src ${MOGRAPH_CLI_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  mograph_add_test(${name} SOURCES ${src} LIBRARIES mograph_core
+                   DEFINITIONS MOGRAPH_CLI="$<TARGET_FILE:mograph>" DEPENDS mograph)
 endforeach()
 
 # ---- fuzz regressions: every fuzz target replays its saved crashes and the malformed corpora --

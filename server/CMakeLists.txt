@@ -12,23 +12,11 @@ target_compile_options(mograph_server_lib PRIVATE -Wall -Wextra)
 add_executable(mograph-server main.cpp)
 target_link_libraries(mograph-server PRIVATE mograph_server_lib CLI11::CLI11)
 
-# Tests: tests/server/test_*.cpp (the root CMakeLists only globs tests/test_*.cpp). They talk
-# real HTTP to a server started in-process, or spawn the mograph-server binary.
-# The root adds this folder before its own enable_testing(), so enable it here too.
-enable_testing()
-find_package(GTest REQUIRED)
-include(GoogleTest)
-get_filename_component(MOGRAPH_SERVER_DEFAULT_DATA_DIR ${CMAKE_SOURCE_DIR}/../shared/mocap ABSOLUTE)
+# Tests: tests/server/test_*.cpp talk real HTTP to a server started in-process, or spawn the
+# mograph-server binary (mograph_add_test: the root CMakeLists.txt).
 file(GLOB MOGRAPH_SERVER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/server/test_*.cpp)
 foreach(src ${MOGRAPH_SERVER_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE mograph_server_lib GTest::gtest_main Threads::Threads)
-  target_compile_definitions(${name} PRIVATE
-    MOGRAPH_DEFAULT_DATA_DIR="${MOGRAPH_SERVER_DEFAULT_DATA_DIR}"
-    MOGRAPH_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"
-    MOGRAPH_SERVER_BIN="$<TARGET_FILE:mograph-server>")
-  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
-  add_dependencies(${name} mograph-server)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  mograph_add_test(${name} SOURCES ${src} LIBRARIES mograph_server_lib
+                   DEFINITIONS MOGRAPH_SERVER_BIN="$<TARGET_FILE:mograph-server>" DEPENDS mograph-server)
 endforeach()
