@@ -1,18 +1,16 @@
 // Building the motion graph on the built-in walker: conventions, the rigid-copy diagonal, SCC
-// pruning, bad input, and the JSON / binary formats (round trips and malformed files).
+// pruning, bad input, a blend longer than the window. (The file formats: test_graph_io.cpp.)
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
-#include <functional>
 #include <set>
 
 #include "mograph/alignment.hpp"
 #include "mograph/detmath.hpp"
 #include "mograph/error.hpp"
 #include "mograph/graph_build.hpp"
-#include "mograph/graph_io.hpp"
+#include "mograph/graph_io.hpp"  // validate_graph
 #include "mograph/kinematics.hpp"
 #include "mograph/scc.hpp"
 #include "mograph/synthesis.hpp"
@@ -192,142 +190,6 @@ TEST(Graph, BadInputIsAClearError) {
     EXPECT_EQ(g.node_count(), 0);
     EXPECT_EQ(g.edge_count(), 0);
     EXPECT_NE(r.message.find("threshold"), std::string::npos) << r.message;
-}
-
-// ---------------------------------------------------------------- formats
-TEST(GraphIo, JsonAndBinaryRoundTripsAreExact) {
-    MotionGraph g = walker_graph();
-    g.clips[0].translation.assign(g.clips[0].rotation.size(), Vec3(0.1, 1.0 / 3.0, -2e-7));
-    const std::string json = graph_to_json(g);
-    const std::string bin = graph_to_binary(g);
-    MotionGraph from_json = graph_from_json(json, "g.json");
-    MotionGraph from_bin = graph_from_binary(bin, "g.bin");
-    // Exact: re-serialising gives the same bytes, and the two readers agree.
-    EXPECT_EQ(graph_to_json(from_json), json);
-    EXPECT_EQ(graph_to_binary(from_bin), bin);
-    EXPECT_EQ(graph_to_binary(from_json), bin);
-    // Spot checks on the values themselves.
-    ASSERT_EQ(from_bin.edge_count(), g.edge_count());
-    for (int e = 0; e < g.edge_count(); ++e) {
-        EXPECT_EQ(from_json.edges[e].dx, g.edges[e].dx);
-        EXPECT_EQ(from_bin.edges[e].align.theta, g.edges[e].align.theta);
-        EXPECT_EQ(from_json.edges[e].kind, g.edges[e].kind);
-    }
-    EXPECT_EQ(from_json.clips[0].rotation[1234].coeffs(), g.clips[0].rotation[1234].coeffs());
-    EXPECT_EQ(from_bin.clips[0].translation[99], g.clips[0].translation[99]);
-    EXPECT_EQ(from_bin.clips[0].skeleton.joints[5].name, g.clips[0].skeleton.joints[5].name);
-    EXPECT_EQ(from_bin.out, g.out);
-    EXPECT_EQ(graph_from_bytes(bin).edge_count(), g.edge_count());
-    EXPECT_EQ(graph_from_bytes(json).edge_count(), g.edge_count());
-    std::printf("walker graph: JSON %zu bytes, binary %zu bytes\n", json.size(), bin.size());
-    // The summary has the edges but no poses.
-    auto s = graph_summary_json(g);
-    EXPECT_EQ(s["edges"].size(), size_t(g.edge_count()));
-    EXPECT_EQ(s["nodes"].size(), size_t(g.node_count()));
-    EXPECT_EQ(s["edges"][0]["dz"].get<double>(), g.edges[0].dz);
-    EXPECT_FALSE(s["clips"][0].contains("rotation"));
-}
-
-namespace {
-std::string error_of(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const ParseError& e) {
-        return e.what();
-    } catch (const std::exception& e) {
-        return std::string("WRONG TYPE: ") + e.what();
-    }
-    return "NO ERROR";
-}
-}  // namespace
-
-TEST(GraphIo, MalformedJsonNamesTheField) {
-    const MotionGraph& g = walker_graph();
-    const nlohmann::json good = nlohmann::json::parse(graph_to_json(g));
-    auto read = [](const nlohmann::json& j) { return error_of([&] { graph_from_json(j.dump(), "bad.json"); }); };
-    auto contains = [](const std::string& s, const char* t) { return s.find(t) != std::string::npos; };
-
-    EXPECT_TRUE(contains(error_of([] { graph_from_json("{\"format\": ", "bad.json"); }), "bad.json: byte"));
-    EXPECT_TRUE(contains(error_of([] { graph_from_json("[1,2]", "bad.json"); }), "object"));
-    nlohmann::json j = good;
-    j["version"] = 99;
-    EXPECT_TRUE(contains(read(j), "unsupported format version 99")) << read(j);
-    j = good;
-    j["format"] = "something";
-    EXPECT_TRUE(contains(read(j), "not a motion graph"));
-    j = good;
-    j["edges"][3]["to"] = 100000;
-    EXPECT_TRUE(contains(read(j), "edges[3].to")) << read(j);
-    j = good;
-    j["edges"][2]["a_first"] = -4;
-    EXPECT_TRUE(contains(read(j), "edges[2].a_first")) << read(j);
-    j = good;
-    j["edges"][1].erase("dyaw");
-    EXPECT_TRUE(contains(read(j), "edges[1].dyaw: missing")) << read(j);
-    j = good;
-    j["edges"][0]["dx"] = nullptr;  // what a NaN becomes in JSON
-    EXPECT_TRUE(contains(read(j), "edges[0].dx: expected a number")) << read(j);
-    j = good;
-    j["nodes"][0][1] = 99999;
-    EXPECT_TRUE(contains(read(j), "nodes[0].frame")) << read(j);
-    j = good;
-    j["clips"][0]["rotation"].erase(j["clips"][0]["rotation"].size() - 1);
-    EXPECT_TRUE(contains(read(j), "clips[0].rotation: expected")) << read(j);
-    j = good;
-    j["clips"][0]["joints"][4]["parent"] = 9;
-    EXPECT_TRUE(contains(read(j), "clips[0].joints[4].parent")) << read(j);
-    j = good;
-    j["clips"][0]["rotation"][8] = 5.0;
-    EXPECT_TRUE(contains(read(j), "unit quaternion")) << read(j);
-    j = good;
-    j["edges"][0]["kind"] = "teleport";
-    EXPECT_TRUE(contains(read(j), "edges[0].kind")) << read(j);
-}
-
-TEST(GraphIo, MalformedBinaryNeverCrashes) {
-    const MotionGraph& g = walker_graph();
-    const std::string bin = graph_to_binary(g);
-    // Every truncation is a ParseError with a byte offset.
-    for (size_t cut : {size_t(0), size_t(3), size_t(8), size_t(11), size_t(20), size_t(60), bin.size() / 3,
-                       bin.size() / 2, bin.size() - 200, bin.size() - 1}) {
-        std::string e = error_of([&] { graph_from_binary(std::string_view(bin).substr(0, cut), "g.bin"); });
-        EXPECT_NE(e.find("g.bin"), std::string::npos) << "cut " << cut << ": " << e;
-        EXPECT_EQ(e.find("NO ERROR"), std::string::npos) << "cut " << cut;
-        EXPECT_EQ(e.find("WRONG TYPE"), std::string::npos) << "cut " << cut << ": " << e;
-    }
-    std::string b = bin;
-    b[8] = 7;  // version 7
-    EXPECT_NE(error_of([&] { graph_from_binary(b, "g.bin"); }).find("unsupported format version 7"), std::string::npos);
-    b = bin;
-    b[0] = 'X';
-    EXPECT_NE(error_of([&] { graph_from_binary(b, "g.bin"); }).find("bad magic"), std::string::npos);
-    // A huge clip count is refused before anything is allocated.
-    b = bin;
-    const size_t clip_count_at = 8 + 4 + 5 * 8 + 4;
-    uint32_t huge = 0xFFFFFFFFu;
-    std::memcpy(&b[clip_count_at], &huge, 4);
-    EXPECT_NE(error_of([&] { graph_from_binary(b, "g.bin"); }).find("cannot fit"), std::string::npos);
-    // NaN in params.fps.
-    b = bin;
-    double nan = std::nan("");
-    std::memcpy(&b[12], &nan, 8);
-    EXPECT_NE(error_of([&] { graph_from_binary(b, "g.bin"); }).find("byte 12: params.fps is not a finite number"),
-              std::string::npos)
-        << error_of([&] { graph_from_binary(b, "g.bin"); });
-    // Trailing garbage.
-    EXPECT_NE(error_of([&] { graph_from_binary(bin + "xx", "g.bin"); }).find("unexpected bytes"), std::string::npos);
-    // Random byte flips: an error or a valid graph, never a crash.
-    uint64_t s = 12345;
-    for (int trial = 0; trial < 300; ++trial) {
-        b = bin;
-        s = s * 6364136223846793005ULL + 1442695040888963407ULL;
-        size_t at = size_t(s >> 33) % b.size();
-        b[at] = char(b[at] ^ (1 + ((s >> 20) & 0x7f)));
-        try {
-            graph_from_binary(b, "g.bin");
-        } catch (const ParseError&) {
-        }
-    }
 }
 
 TEST(Graph, BlendLongerThanTheWindow) {
