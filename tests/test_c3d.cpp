@@ -1,6 +1,6 @@
 // C3D loader: synthetic files written here (every processor type, integer and float storage,
 // analog data, gaps), the real CMU files (counts from SOURCES.md, physical sanity), markers as a
-// Motion (FK gives the markers back), and malformed input (ParseError with the file and byte).
+// Motion (FK gives the markers back; markers_to_motion itself: test_markers.cpp), and malformed input (ParseError with the file and byte).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -15,9 +15,11 @@
 #include "mograph/kinematics.hpp"
 #include "mograph/markers.hpp"
 #include "mograph/rng.hpp"
+#include "marker_check.hpp"
 #include "test_support.hpp"
 
 using namespace mograph;
+using test::expect_fk_equals_markers;
 
 namespace {
 
@@ -204,22 +206,6 @@ void expect_small(const Synth& s, const MarkerMotion& m) {
     EXPECT_EQ(m.gaps[2].marker, 2); EXPECT_EQ(m.gaps[2].first, 4); EXPECT_EQ(m.gaps[2].last, 4);
 }
 
-void expect_fk_equals_markers(const MarkerMotion& mm, double tol) {
-    Motion mo = markers_to_motion(mm);
-    ASSERT_EQ(mo.frames(), mm.frames());
-    ASSERT_EQ(mo.joints(), mm.markers() + 1);
-    double worst = 0;
-    for (int f = 0; f < mm.frames(); ++f) {
-        auto p = forward_kinematics(mo, f);
-        for (int k = 0; k < mm.markers(); ++k) worst = std::max(worst, (p[k + 1] - mm.at(f, k)).norm());
-        // The root rotation is a pure yaw.
-        Vec3 up = mo.rot(f, 0) * Vec3::UnitY();
-        ASSERT_NEAR((up - Vec3::UnitY()).norm(), 0, 1e-12);
-    }
-    EXPECT_LT(worst, tol);
-}
-
-// Parsing must give a ParseError naming the file and a byte offset, never anything else.
 void expect_parse_error(const std::string& bytes, const std::string& name) {
     try {
         parse_c3d(bytes, name);
@@ -340,49 +326,6 @@ TEST(Markers, FkGivesBackTheMarkersOnSyntheticData) {
         Synth s = small(84, fl);
         expect_fk_equals_markers(parse_c3d(write_c3d(s), "small.c3d"), 1e-9);
     }
-}
-
-TEST(Markers, PelvisGivesRootAndYaw) {
-    // Pelvis markers (Y up, metres) of a subject at (1, 1, 2) whose left hip points to +Z:
-    // forward = left x up = Z x Y = -X, so yaw = atan2(-1, 0) = -pi/2.
-    MarkerMotion mm;
-    mm.labels = {"Sub:LFWT", "Sub:RFWT", "Sub:LBWT", "Sub:RBWT", "HEAD"};
-    mm.position = {Vec3(0.9, 1, 2.1), Vec3(0.9, 1, 1.9), Vec3(1.1, 1, 2.1), Vec3(1.1, 1, 1.9), Vec3(1, 1.7, 2)};
-    mm.filled.assign(5, 0);
-    Motion mo = markers_to_motion(mm);
-    EXPECT_NEAR((mo.root_position[0] - Vec3(1, 1, 2)).norm(), 0, 1e-15);
-    EXPECT_NEAR(yaw_of(mo.rot(0, 0)), -M_PI / 2, 1e-12);
-    EXPECT_EQ(mo.skeleton.joints[1].name, "Sub:LFWT");
-    EXPECT_EQ(mo.skeleton.joints[5].parent, 0);
-    // Head 0.7 m above the root: in the root frame too (yaw leaves Y alone).
-    EXPECT_NEAR((mo.translation[5] - Vec3(0, 0.7, 0)).norm(), 0, 1e-12);
-    // The front markers are ahead of the root (root-frame +Z is forward).
-    EXPECT_GT(mo.translation[1].z(), 0.05);
-    EXPECT_LT(mo.translation[3].z(), -0.05);
-    expect_fk_equals_markers(mm, 1e-12);
-}
-
-TEST(Markers, BaseNameAndFind) {
-    EXPECT_EQ(marker_base_name("Male:LFWT"), "LFWT");
-    EXPECT_EQ(marker_base_name("a:b:RANK"), "RANK");
-    EXPECT_EQ(marker_base_name("C7"), "C7");
-    MarkerMotion mm;
-    mm.labels = {"x", "male:lank", "LANK"};
-    EXPECT_EQ(find_marker(mm, "LANK"), 1);
-    EXPECT_EQ(find_marker(mm, "RANK"), -1);
-}
-
-TEST(Markers, NoPelvisUsesCentroidOfAllMarkers) {
-    MarkerMotion mm;
-    mm.labels = {"A", "B"};
-    mm.position = {Vec3(0, 0, 0), Vec3(2, 4, 6)};
-    mm.filled.assign(2, 0);
-    Motion mo = markers_to_motion(mm);
-    EXPECT_NEAR((mo.root_position[0] - Vec3(1, 2, 3)).norm(), 0, 1e-15);
-    EXPECT_NEAR(yaw_of(mo.rot(0, 0)), 0, 1e-15);
-    EXPECT_THROW(markers_to_motion(MarkerMotion{}), InputError);
-    mm.position[1].x() = std::nan("");
-    EXPECT_THROW(markers_to_motion(mm), InputError);
 }
 
 // ---- real CMU files (../shared/mocap/SOURCES.md section 4) ------------------------------------------

@@ -12,18 +12,7 @@ using namespace mograph;
 
 namespace {
 using test::edge;
-// Three nodes; edges go straight, veer, turn by a quarter turn (multiples of the 4-bin width so
-// the bin model is exact), with different lengths and durations.
-MotionGraph small_graph() {
-    MotionGraph g;
-    g.nodes.resize(3);
-    const double q = det::kHalfPi;
-    g.edges = {edge(0, 1, 0.0, 1.0, 0.0, 1.0),  edge(0, 2, 0.5, 0.8, q, 0.5),   edge(1, 2, -0.4, 0.9, -q, 1.5),
-               edge(1, 0, 0.0, 1.2, 0.0, 1.0),  edge(2, 0, 0.3, 1.0, 2 * q, 0.8), edge(2, 1, 0.0, 0.6, 0.0, 0.4),
-               edge(2, 2, -0.2, 0.3, q, 0.3)};
-    g.rebuild_adjacency();
-    return g;
-}
+using test::small_graph;
 double max_abs_diff(const std::vector<double>& a, const std::vector<double>& b) {
     double m = 0;
     for (size_t i = 0; i < a.size(); ++i) m = std::max(m, std::fabs(a[i] - b[i]));
@@ -123,46 +112,6 @@ TEST(QLearning, SameSeedSameHash_DifferentSeedDifferent_ChunksEqualOneGo) {
     QLearner c(env, s, p);
     c.train();
     EXPECT_NE(q_table_hash(c.policy()), ha);
-}
-
-TEST(QLearning, PolicyJsonRoundTripsAndValidates) {
-    MotionGraph g = small_graph();
-    Environment env(g);
-    QLearner ql(env, training_preset("exp2-1"), QParams{});
-    ql.train_some(500);
-    Policy p = ql.policy();
-    std::string text = policy_to_json(p).dump();
-    Policy r = policy_from_text(text, "p.json");
-    EXPECT_EQ(q_table_hash(r), q_table_hash(p));
-    EXPECT_EQ(r.directions.size(), 4u);
-    EXPECT_EQ(r.episodes, 500);
-    check_policy_matches(r, g);
-
-    auto error_of = [](const nlohmann::json& j) {
-        try { policy_from_json(j, "p.json"); } catch (const ParseError& e) { return std::string(e.what()); }
-        return std::string();
-    };
-    nlohmann::json j = policy_to_json(p);
-    j["q"].erase(0);
-    EXPECT_NE(error_of(j).find("p.json: field 'q': expected 28 values"), std::string::npos) << error_of(j);
-    j = policy_to_json(p);
-    j["q"][3] = 1.5;
-    EXPECT_NE(error_of(j).find("field 'q_hash'"), std::string::npos);
-    j = policy_to_json(p);
-    j["mode"] = "sideways";
-    EXPECT_NE(error_of(j).find("field 'mode'"), std::string::npos);
-    j = policy_to_json(p);
-    j.erase("edges");
-    EXPECT_NE(error_of(j).find("field 'edges': missing"), std::string::npos);
-    EXPECT_THROW(policy_from_text("{not json", "p.json"), ParseError);
-    MotionGraph other = small_graph();
-    other.edges.pop_back();
-    other.rebuild_adjacency();
-    EXPECT_THROW(check_policy_matches(r, other), InputError);
-    MotionGraph rewired = small_graph();
-    std::swap(rewired.edges[0].to, rewired.edges[1].to);  // same counts, other wiring
-    rewired.rebuild_adjacency();
-    EXPECT_THROW(check_policy_matches(r, rewired), InputError);
 }
 
 TEST(QLearning, BadParametersAreClearErrors) {
