@@ -41,10 +41,48 @@ endif()
 
 # ---- core: the one library every front end calls -------------------------------------------
 file(GLOB MOGRAPH_CORE_SOURCES CONFIGURE_DEPENDS core/src/*.cpp)
+
+# Optional readers and writers (DESIGN 4b): used when found, and the configure output says so.
+# glTF/GLB: tinygltf, header-only (core/src/gltf_*.cpp), also in the WASM build. Only the header
+# is used, through a folder of its own: emscripten must not see the rest of /usr/include.
+option(MOGRAPH_GLTF "glTF/GLB import and export when tinygltf (libtinygltf-dev) is found" ON)
+if(MOGRAPH_GLTF)
+  find_path(MOGRAPH_TINYGLTF_DIR tiny_gltf.h PATHS /usr/include NO_CMAKE_FIND_ROOT_PATH)
+endif()
+if(MOGRAPH_GLTF AND MOGRAPH_TINYGLTF_DIR)
+  file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/tinygltf-include)
+  file(CREATE_LINK ${MOGRAPH_TINYGLTF_DIR}/tiny_gltf.h ${CMAKE_BINARY_DIR}/tinygltf-include/tiny_gltf.h SYMBOLIC)
+  set(MOGRAPH_HAVE_GLTF ON)
+  message(STATUS "mograph: glTF/GLB import and export: yes (tinygltf)")
+else()
+  list(FILTER MOGRAPH_CORE_SOURCES EXCLUDE REGEX "/gltf_[^/]*\\.cpp$")
+  message(STATUS "mograph: glTF/GLB import and export: no (install libtinygltf-dev)")
+endif()
+# FBX: assimp (core/src/fbx_*.cpp), native builds only.
+option(MOGRAPH_FBX "FBX import when assimp (libassimp-dev) is found" ON)
+if(MOGRAPH_FBX AND NOT EMSCRIPTEN)
+  find_package(assimp 5 CONFIG QUIET)
+endif()
+if(MOGRAPH_FBX AND assimp_FOUND AND NOT EMSCRIPTEN)
+  set(MOGRAPH_HAVE_FBX ON)
+  message(STATUS "mograph: FBX import: yes (assimp ${assimp_VERSION})")
+else()
+  list(FILTER MOGRAPH_CORE_SOURCES EXCLUDE REGEX "/fbx_[^/]*\\.cpp$")
+  message(STATUS "mograph: FBX import: no (install libassimp-dev; never in WASM)")
+endif()
+
 add_library(mograph_core STATIC ${MOGRAPH_CORE_SOURCES})
 target_include_directories(mograph_core PUBLIC core/include)
 target_include_directories(mograph_core SYSTEM PRIVATE /usr/include/stb)
 target_link_libraries(mograph_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+if(MOGRAPH_HAVE_GLTF)
+  target_include_directories(mograph_core SYSTEM PRIVATE ${CMAKE_BINARY_DIR}/tinygltf-include)
+  target_compile_definitions(mograph_core PUBLIC MOGRAPH_HAVE_GLTF)
+endif()
+if(MOGRAPH_HAVE_FBX)
+  target_link_libraries(mograph_core PRIVATE assimp::assimp)
+  target_compile_definitions(mograph_core PUBLIC MOGRAPH_HAVE_FBX)
+endif()
 target_compile_options(mograph_core PRIVATE -Wall -Wextra)
 target_compile_definitions(mograph_core PUBLIC EIGEN_MPL2_ONLY)
 

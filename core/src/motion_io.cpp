@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 
+#include "mograph/anim_import.hpp"
 #include "mograph/asf_amc.hpp"
 #include "mograph/bvh.hpp"
 #include "mograph/c3d.hpp"
@@ -18,6 +19,8 @@ const char* format_name(FileFormat f) {
         case FileFormat::Asf: return "asf";
         case FileFormat::Amc: return "amc";
         case FileFormat::C3d: return "c3d";
+        case FileFormat::Gltf: return "gltf";
+        case FileFormat::Fbx: return "fbx";
         default: return "unknown";
     }
 }
@@ -47,6 +50,10 @@ FileFormat detect_format(const std::string& name, std::string_view bytes) {
     if (e == "asf") return FileFormat::Asf;
     if (e == "amc") return FileFormat::Amc;
     if (e == "c3d") return FileFormat::C3d;
+    if (e == "gltf" || e == "glb") return FileFormat::Gltf;
+    if (e == "fbx") return FileFormat::Fbx;
+    if (looks_like_gltf(bytes)) return FileFormat::Gltf;
+    if (looks_like_fbx(bytes)) return FileFormat::Fbx;
     if (starts_with_word(bytes, "HIERARCHY")) return FileFormat::Bvh;
     if (bytes.size() >= 512 && (unsigned char)bytes[1] == 0x50) return FileFormat::C3d;
     std::string_view head = bytes.substr(0, 4096);
@@ -92,8 +99,16 @@ std::vector<LoadedFile> load_files_from_bytes(const std::vector<NamedBytes>& fil
             case FileFormat::C3d:
                 lf.markers = parse_c3d(f.bytes, lf.name);
                 break;
+            case FileFormat::Gltf:
+            case FileFormat::Fbx: {  // one entry per clip
+                AnimSampleOptions o;
+                o.fps = opt.anim_fps;
+                auto clips = lf.format == FileFormat::Gltf ? import_gltf(f.bytes, lf.name, o) : import_fbx(f.bytes, lf.name, o);
+                for (auto& m : clips) out.push_back({m.name, lf.format, std::move(m), std::nullopt});
+                continue;
+            }
             default:
-                throw ParseError(lf.name, 0, "unknown file format (expected .bvh, .asf + .amc, or .c3d)");
+                throw ParseError(lf.name, 0, "unknown file format (expected .bvh, .asf + .amc, .c3d, .gltf/.glb or .fbx)");
         }
         out.push_back(std::move(lf));
     }

@@ -1,6 +1,7 @@
 // One entry point for "here are some files, give me motions": detects each file's format and
 // calls the right loader. BVH and C3D files stand alone; an ASF applies to the AMC files that
-// follow it (until the next ASF). The CLI, the server and the browser all load through here.
+// follow it (until the next ASF). glTF/GLB and FBX files give one entry per animation clip, named
+// "<file>#<clip>" (anim_import.hpp). The CLI, the server and the browser all load through here.
 #pragma once
 #include <optional>
 #include <string>
@@ -11,7 +12,7 @@
 
 namespace mograph {
 
-enum class FileFormat { Bvh, Asf, Amc, C3d, Unknown };
+enum class FileFormat { Bvh, Asf, Amc, C3d, Gltf, Fbx, Unknown };
 const char* format_name(FileFormat f);
 
 // From the extension first (case-insensitive), else from the first bytes.
@@ -27,6 +28,7 @@ struct LoadOptions {
     bool drop_tpose = false;    // drop a BVH's first frame (the cgspeed T-pose)
     double amc_fps = 120.0;     // AMC stores no rate; CMU captures at 120 Hz
     double asf_unit_scale = 0;  // metres per ASF length unit; 0 = CMU convention
+    double anim_fps = 0;        // glTF/FBX sampling rate; 0 = each clip's key rate
 };
 
 // A loaded file: a skeletal motion (BVH, ASF+AMC) or markers (C3D). ASF files produce no entry.
