@@ -1,7 +1,9 @@
-// import_gltf / import_fbx: the optional readers when the build has them, a clear refusal when not.
+// import_gltf / import_fbx (and write_glb): the optional parts when the build has them, a clear
+// refusal when not.
 #include "mograph/anim_import.hpp"
 
 #include "mograph/error.hpp"
+#include "mograph/gltf_write.hpp"
 #ifdef MOGRAPH_HAVE_GLTF
 #include "mograph/gltf.hpp"
 #endif
@@ -30,6 +32,9 @@ std::vector<Motion> import_gltf(std::string_view bytes, const std::string& name,
 bool gltf_supported() { return false; }
 std::vector<Motion> import_gltf(std::string_view, const std::string& name, const AnimSampleOptions&) {
     throw InputError(name + ": this build of mograph reads no glTF (tinygltf, Debian's libtinygltf-dev, was not found when it was built)");
+}
+std::string write_glb(const Motion&, const GlbOptions&) {
+    throw InputError("this build of mograph writes no glTF (tinygltf, Debian's libtinygltf-dev, was not found when it was built)");
 }
 #endif
 

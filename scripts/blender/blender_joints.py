@@ -10,6 +10,12 @@ import os
 import sys
 
 import bpy
+import numpy
+
+# Blender 3.4's glTF importer uses numpy.bool, which numpy 1.24 (Debian 12) removed: importing a
+# glTF that has a mesh fails with "module 'numpy' has no attribute 'bool'" without this.
+if "bool" not in numpy.__dict__:
+    numpy.bool = bool
 
 
 def yup(v):
