@@ -31,6 +31,8 @@ std::string hex(uint32_t v) {
     return s;
 }
 
+size_t glb_length(std::string_view b) { return u32_at(b, 8); }
+
 struct JsonSpan {
     size_t offset = 0, size = 0;
 };
@@ -56,12 +58,24 @@ JsonSpan check_glb(std::string_view b, const std::string& name) {
     return {20, size_t(json_len)};
 }
 
-void check_json(std::string_view text, size_t base, const std::string& name) {
+nlohmann::json check_json(std::string_view text, size_t base, const std::string& name) {
     try {
-        nlohmann::json doc = nlohmann::json::parse(text.begin(), text.end());
-        (void)doc;
+        return nlohmann::json::parse(text.begin(), text.end());
     } catch (const nlohmann::json::parse_error& e) {
         throw ParseError(name, 0, long(base + (e.byte > 0 ? e.byte - 1 : 0)), std::string("the glTF JSON does not parse: ") + e.what());
+    }
+}
+
+// A buffer without a uri is the GLB's BIN chunk (spec 4.4.3.3); anything else is a missing buffer.
+void check_buffers(const nlohmann::json& doc, bool glb_with_bin, const std::string& name) {
+    if (!doc.is_object() || !doc.contains("buffers") || !doc["buffers"].is_array()) return;
+    const auto& buffers = doc["buffers"];
+    for (size_t i = 0; i < buffers.size(); ++i) {
+        if (buffers[i].is_object() && buffers[i].contains("uri")) continue;
+        if (i == 0 && glb_with_bin) continue;
+        throw ParseError(name, 0, "buffer " + std::to_string(i) + " has no uri and " +
+                                      (i == 0 ? "the file has no GLB BIN chunk" : "only buffer 0 can be the GLB's BIN chunk") +
+                                      ": the buffer is missing");
     }
 }
 
@@ -80,16 +94,19 @@ bool no_image(tinygltf::Image*, const int, std::string*, std::string*, int, int,
     return true;  // images are not needed for skeletons and animation
 }
 
+// tinygltf's message on one line, cut short (it may quote a whole data: URI).
 std::string trimmed(std::string s) {
     while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
     for (auto& c : s) if (c == '\n') c = ';';
+    if (s.size() > 240) s = s.substr(0, 200) + " ...";
     return s;
 }
 
 tinygltf::Model load_model(std::string_view b, const std::string& name) {
+    if (b.empty()) throw ParseError(name, 0, "the file is empty");
     bool glb = b.size() >= 4 && u32_at(b, 0) == kGlbMagic;
     JsonSpan js = glb ? check_glb(b, name) : JsonSpan{0, b.size()};
-    check_json(b.substr(js.offset, js.size), js.offset, name);
+    check_buffers(check_json(b.substr(js.offset, js.size), js.offset, name), glb && js.offset + js.size < glb_length(b), name);
     if (b.size() > 0xFFFFFFF0u) throw ParseError(name, 0, "glTF files of 4 GiB or more are not read");
     tinygltf::TinyGLTF loader;
     loader.SetFsCallbacks({&fs_exists, &fs_expand, &fs_read, &fs_write, nullptr});

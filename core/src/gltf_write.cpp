@@ -2,6 +2,7 @@
 // the skinned body, then tinygltf's GLB writer.
 #include "mograph/gltf_write.hpp"
 
+#include <cmath>
 #include <cstring>
 #include <sstream>
 
@@ -72,6 +73,8 @@ void check_motion(const Motion& m) {
         if (p < 0 || p >= j) throw InputError("write_glb: joint " + std::to_string(j) + " must come after its parent (one root)");
     }
     if (m.joints() > 65535) throw InputError("write_glb: more than 65535 joints");
+    if (!(m.fps > 0) || !std::isfinite(m.fps)) throw InputError("write_glb: the frame rate must be a positive number");
+    if (!std::isfinite(float((m.frames() - 1) / m.fps))) throw InputError("write_glb: the motion is too long for float32 key times");
 }
 
 // The bind pose: offsets from the root's first-frame position, no rotation.
