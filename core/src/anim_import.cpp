@@ -46,7 +46,11 @@ std::vector<Motion> import_fbx(std::string_view bytes, const std::string& name, 
 #else
 bool fbx_supported() { return false; }
 std::vector<Motion> import_fbx(std::string_view, const std::string& name, const AnimSampleOptions&) {
+#ifdef __EMSCRIPTEN__
+    throw InputError(name + ": the WASM build of mograph reads no FBX (assimp has no WASM build): read it with three.js's FBXLoader");
+#else
     throw InputError(name + ": this build of mograph reads no FBX (assimp, Debian's libassimp-dev, was not found when it was built)");
+#endif
 }
 #endif
 
