@@ -100,9 +100,11 @@ Skeleton make_skeleton(const AnimScene& s, const std::vector<int>& joints, const
     return sk;
 }
 
+constexpr double kStretch = 1e-6;  // metres: a bone length change smaller than this is float noise
+
 // One frame of the motion from a world pose: W_j = R_j * R_j,rest^-1, locals relative to the parent.
 void store_frame(Motion& m, int f, const std::vector<int>& joints, const WorldPose& pose, const WorldPose& rest,
-                 std::vector<Quat>& world_rot, double& max_stretch) {
+                 std::vector<Quat>& world_rot) {
     const int J = m.joints();
     for (int j = 0; j < J; ++j) {
         size_t n = size_t(joints[size_t(j)]);
@@ -117,8 +119,10 @@ void store_frame(Motion& m, int f, const std::vector<int>& joints, const WorldPo
         m.rot(f, j) = (wp.conjugate() * world_rot[size_t(j)]).normalized();
         Vec3 local = wp.conjugate() * (pose.pos[n] - pose.pos[size_t(joints[size_t(p)])]);
         Vec3 d = local - m.skeleton.joints[size_t(j)].offset;
-        m.translation[size_t(f) * size_t(J) + size_t(j)] = d;
-        max_stretch = std::max(max_stretch, d.norm());
+        // Only bone lengths that change by more than a micrometre (not float noise) need the array;
+        // differences below that in earlier frames stay zero.
+        if (m.translation.empty() && d.norm() > kStretch) m.translation.assign(m.rotation.size(), Vec3::Zero());
+        if (!m.translation.empty()) m.translation[size_t(f) * size_t(J) + size_t(j)] = d;
     }
 }
 
@@ -149,15 +153,13 @@ Motion sample_clip(const AnimScene& s, size_t ci, const std::vector<int>& joints
     const int F = int(frames), J = m.joints();
     m.root_position.resize(size_t(F));
     m.rotation.resize(size_t(F) * size_t(J));
-    m.translation.assign(size_t(F) * size_t(J), Vec3::Zero());
     ChannelIndex idx = index_channels(s, &clip);
     std::vector<Quat> world_rot(static_cast<size_t>(J));
-    double t0 = clip_start(clip), max_stretch = 0;
+    double t0 = clip_start(clip);
     for (int f = 0; f < F; ++f) {
         ev.eval(&clip, idx, t0 + f / fps, world, pose);
-        store_frame(m, f, joints, pose, rest, world_rot, max_stretch);
+        store_frame(m, f, joints, pose, rest, world_rot);
     }
-    if (max_stretch <= 1e-6) m.translation.clear();  // bone lengths never change (float noise only)
     return m;
 }
 
@@ -165,10 +167,14 @@ Motion sample_clip(const AnimScene& s, size_t ci, const std::vector<int>& joints
 
 std::vector<Motion> scene_to_motions(const AnimScene& s, const AnimSampleOptions& opt) {
     validate_scene(s);
-    if (s.clips.empty()) throw InputError(s.name + ": the file has no animation (no clips to sample)");
+    // Clips that move no node (morph-target weights only, empty FBX stacks) are no motions.
+    std::vector<size_t> clips;
+    for (size_t c = 0; c < s.clips.size(); ++c)
+        if (!s.clips[c].channels.empty()) clips.push_back(c);
+    if (clips.empty()) throw InputError(s.name + ": the file has no animation (no clips to sample)");
     std::vector<int> joints = choose_joints(s);
     std::vector<Motion> out;
-    for (size_t c = 0; c < s.clips.size(); ++c) out.push_back(sample_clip(s, c, joints, opt));
+    for (size_t c : clips) out.push_back(sample_clip(s, c, joints, opt));
     return out;
 }
 

@@ -87,7 +87,8 @@ double clip_start(const AnimClip& clip);
 double clip_fps(const AnimClip& clip, const AnimSampleOptions& opt);
 double clip_frames(const AnimClip& clip, double fps);
 
-// One Motion per clip, named "<file>#<clip>". Throws InputError for a scene without clips.
+// One Motion per clip that keys a node, named "<file>#<clip>" ("<file>#<index>" when unnamed).
+// Throws InputError when no clip keys a node.
 std::vector<Motion> scene_to_motions(const AnimScene& scene, const AnimSampleOptions& opt = {});
 
 }  // namespace mograph
