@@ -1,0 +1,120 @@
+// Loader benchmark (plain program; prints figures and ratios, asserts nothing): how close the text
+// loaders run to input/output speed. For each group of real files it times, best of N runs,
+//   floor: reading the same bytes from disk (read_file, from the page cache) plus one memchr pass
+//          counting the lines - the least any loader has to do;
+//   load:  read_file + parse (what load_asf_amc / load_bvh do),
+// and prints load / floor, the parse rate in MB/s and the page faults of one load (a loader that
+// grows its arrays frame by frame faults on every reallocation).
+// Groups: CMU subject 16 (16.asf + its 10 AMC walks) and the six CMU BVH files.
+// Usage: bench_load [DATA_DIR (default $MOGRAPH_DATA_DIR or ../shared/mocap)] [runs (default 9)]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <sys/resource.h>
+#include <vector>
+
+#include "mograph/asf_amc.hpp"
+#include "mograph/bvh.hpp"
+#include "mograph/error.hpp"
+#include "mograph/file_io.hpp"
+
+using namespace mograph;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+long minor_faults() {
+    struct rusage ru;
+    getrusage(RUSAGE_SELF, &ru);
+    return ru.ru_minflt;
+}
+
+template <class F>
+double time_of(F&& f) {
+    const auto t0 = Clock::now();
+    f();
+    return seconds_since(t0);
+}
+
+// Lines of the bytes, by memchr: the cheapest full pass over the text.
+size_t count_lines(const std::string& s) {
+    size_t n = 0;
+    const char* p = s.data();
+    const char* e = p + s.size();
+    while ((p = static_cast<const char*>(std::memchr(p, '\n', size_t(e - p))))) ++n, ++p;
+    return n;
+}
+
+struct Group {
+    const char* name;
+    std::vector<std::string> paths;
+    size_t bytes = 0;
+};
+
+volatile size_t g_sink = 0;  // keeps the work from being optimised away
+
+void floor_pass(const Group& g) {
+    size_t lines = 0;
+    for (const std::string& p : g.paths) lines += count_lines(read_file(p));
+    g_sink = g_sink + lines;
+}
+
+// One load of the group: for ASF/AMC the first path is the ASF, the rest its AMCs.
+void load_group(const Group& g, bool asf_amc) {
+    size_t frames = 0;
+    if (asf_amc) {
+        const AsfSkeleton asf = parse_asf(read_file(g.paths[0]), g.paths[0]);
+        for (size_t i = 1; i < g.paths.size(); ++i) frames += size_t(parse_amc(read_file(g.paths[i]), asf, g.paths[i]).frames());
+    } else {
+        for (const std::string& p : g.paths) frames += size_t(load_bvh(p).frames());
+    }
+    g_sink = g_sink + frames;
+}
+
+void report(const Group& g, bool asf_amc, int runs) {
+    for (int w = 0; w < 2; ++w) load_group(g, asf_amc), floor_pass(g);  // warm the page cache
+    // Alternate the two so a disturbance hits both alike; keep each one's best.
+    double floor_s = 1e300, load_s = 1e300;
+    for (int r = 0; r < runs; ++r) {
+        floor_s = std::min(floor_s, time_of([&] { floor_pass(g); }));
+        load_s = std::min(load_s, time_of([&] { load_group(g, asf_amc); }));
+    }
+    const long f0 = minor_faults();
+    load_group(g, asf_amc);
+    const long faults = minor_faults() - f0;
+    const double mb = double(g.bytes) / 1e6;
+    std::printf("[%s] %zu files, %.2f MB: floor (read + memchr) %.3f ms (%.0f MB/s), load %.3f ms (%.0f MB/s) "
+                "-> load / floor = %.1fx; %ld page faults per load\n",
+                g.name, g.paths.size(), mb, floor_s * 1e3, mb / floor_s, load_s * 1e3, mb / load_s, load_s / floor_s,
+                faults);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    const char* env = std::getenv("MOGRAPH_DATA_DIR");
+    const std::string dir = argc > 1 ? argv[1] : env ? env : "../shared/mocap";
+    const int runs = argc > 2 ? std::max(1, std::atoi(argv[2])) : 9;
+    Group amc{"cmu16 asf+amc", {dir + "/cmu/asf_amc/16.asf"}};
+    for (const char* t : {"12", "13", "14", "15", "16", "17", "18", "24", "26", "29"})
+        amc.paths.push_back(dir + "/cmu/asf_amc/16_" + t + ".amc");
+    Group bvh{"cmu bvh", {}};
+    for (const char* t : {"07_01", "07_04", "08_02", "08_05", "09_01", "09_06"})
+        bvh.paths.push_back(dir + "/cmu/bvh/" + t + ".bvh");
+    try {
+        for (Group* g : {&amc, &bvh})
+            for (const std::string& p : g->paths) g->bytes += read_file(p).size();
+    } catch (const InputError& e) {
+        std::fprintf(stderr, "bench_load: %s (pass the mocap folder as the first argument)\n", e.what());
+        return 2;
+    }
+    std::printf("bench_load: %s, best of %d runs each\n", dir.c_str(), runs);
+    report(amc, true, runs);
+    report(bvh, false, runs);
+    return 0;
+}
