@@ -12,6 +12,7 @@
 #include "mograph/bvh.hpp"
 #include "mograph/error.hpp"
 #include "mograph/kinematics.hpp"
+#include "mograph/limits.hpp"
 #include "test_support.hpp"
 
 using namespace mograph;
@@ -525,7 +526,7 @@ TEST(BvhMalformed, CorpusFolder) {
         {"nan_value.bvh", "got 'nan'"},
         {"inf_value.bvh", "got '-inf'"},
         {"overflow_value.bvh", "got '1e999'"},
-        {"nan_offset.bvh", ":8: OFFSET: expected a number, got 'NaN'"},
+        {"nan_offset.bvh", ":8: OFFSET: expected a finite number, got 'NaN'"},
         {"offset_two_numbers.bvh", "needs 3 numbers"},
         {"comma_decimal.bvh", "got '90,5'"},
         {"missing_close_brace.bvh", "missing '}'"},
@@ -589,10 +590,10 @@ TEST(BvhMalformed, TruncatedRealFile) {
 // allocation, with the line of the offending joint.
 TEST(BvhMalformed, JointLimit) {
     std::string s = "HIERARCHY\nROOT j0\n{\nOFFSET 0 0 0\nCHANNELS 3 Xrotation Yrotation Zrotation\n";
-    for (int i = 1; i <= kBvhMaxJoints; ++i) s += "JOINT j" + std::to_string(i) + "\n{\nOFFSET 0 1 0\nCHANNELS 3 Xrotation Yrotation Zrotation\n";
+    for (int i = 1; i <= Limits{}.max_joints; ++i) s += "JOINT j" + std::to_string(i) + "\n{\nOFFSET 0 1 0\nCHANNELS 3 Xrotation Yrotation Zrotation\n";
     std::string what = expect_parse_error(parse_default, s, "deep.bvh");
     EXPECT_NE(what.find("more than 10000 joints"), std::string::npos) << what;
-    EXPECT_NE(what.find("deep.bvh:" + std::to_string(2 + 4 * kBvhMaxJoints) + ":"), std::string::npos) << what;
+    EXPECT_NE(what.find("deep.bvh:" + std::to_string(2 + 4 * Limits{}.max_joints) + ":"), std::string::npos) << what;
 }
 
 TEST(BvhMalformed, BadOptionsAreInputErrors) {

@@ -7,15 +7,13 @@
 #include <cstring>
 #include <initializer_list>
 #include <vector>
-#if __has_include(<charconv>)
-#include <charconv>
-#endif
 
 #include "mograph/detmath.hpp"
 #include "mograph/error.hpp"
 #include "mograph/file_io.hpp"
 #include "mograph/kinematics.hpp"
 #include "mograph/limits.hpp"
+#include "text_scan.hpp"
 
 namespace mograph {
 namespace {
@@ -26,92 +24,12 @@ constexpr double kMaxLength = 1e9;     // |OFFSET| and |position channel| in fil
 constexpr double kMaxAngle = 1e6;      // degrees; keeps det::sin's range reduction exact
 constexpr size_t kMaxLineTokens = 256; // hierarchy lines (a motion line is bounded by its channels)
 
-// ---- text helpers ------------------------------------------------------------------------------
-
-bool is_space(char c) { return c == ' ' || c == '\t' || c == '\v' || c == '\f'; }
-bool is_digit(char c) { return c >= '0' && c <= '9'; }
-char lower(char c) { return c >= 'A' && c <= 'Z' ? char(c - 'A' + 'a') : c; }
-
-bool iequal(std::string_view a, std::string_view b) {
-    if (a.size() != b.size()) return false;
-    for (size_t i = 0; i < a.size(); ++i)
-        if (lower(a[i]) != lower(b[i])) return false;
-    return true;
-}
-
-std::string_view trim(std::string_view s) {
-    while (!s.empty() && is_space(s.front())) s.remove_prefix(1);
-    while (!s.empty() && is_space(s.back())) s.remove_suffix(1);
-    return s;
-}
-
-// A token as it appears in a message: at most 40 characters, non-printing bytes as '?'.
-std::string shown(std::string_view t) {
-    std::string s = "'";
-    for (size_t i = 0; i < t.size() && i < 40; ++i) s += (t[i] >= 32 && t[i] < 127) ? t[i] : '?';
-    if (t.size() > 40) s += "...";
-    return s + "'";
-}
-
-// Strict decimal number: [+-] digits [. digits] [e [+-] digits]. No nan, inf, hex or commas.
-// from_chars is locale-independent and correctly rounded (so is strtod in glibc and musl, the
-// fallback where the standard library lacks floating-point from_chars).
-bool parse_decimal(std::string_view t, double& out) {
-    const size_t n = t.size();
-    if (n == 0 || n > 100) return false;
-    size_t i = 0, digits = 0;
-    if (t[i] == '+' || t[i] == '-') ++i;
-    while (i < n && is_digit(t[i])) ++i, ++digits;
-    if (i < n && t[i] == '.') {
-        ++i;
-        while (i < n && is_digit(t[i])) ++i, ++digits;
-    }
-    if (digits == 0) return false;
-    if (i < n && (t[i] == 'e' || t[i] == 'E')) {
-        ++i;
-        if (i < n && (t[i] == '+' || t[i] == '-')) ++i;
-        size_t e = 0;
-        while (i < n && is_digit(t[i])) ++i, ++e;
-        if (e == 0) return false;
-    }
-    if (i != n) return false;
-    char buf[104];
-    size_t skip = (t[0] == '+') ? 1 : 0;  // from_chars does not take a leading '+'
-    std::memcpy(buf, t.data() + skip, n - skip);
-    buf[n - skip] = 0;
-#if defined(__cpp_lib_to_chars) && __cpp_lib_to_chars >= 201611L
-    auto r = std::from_chars(buf, buf + (n - skip), out);
-    if (r.ec == std::errc::result_out_of_range) return false;
-    if (r.ec != std::errc() || r.ptr != buf + (n - skip)) return false;
-#else
-    out = std::strtod(buf, nullptr);
-#endif
-    return std::isfinite(out);
-}
-
-// Lines with 1-based numbers; "\n", "\r\n" and a lone "\r" each end one line.
-class Lines {
-   public:
-    explicit Lines(std::string_view t) : text_(t) {
-        if (text_.size() >= 3 && text_.substr(0, 3) == "\xEF\xBB\xBF") pos_ = 3;  // UTF-8 BOM
-    }
-    bool next(std::string_view& line) {
-        if (pos_ >= text_.size()) return false;
-        size_t e = pos_;
-        while (e < text_.size() && text_[e] != '\n' && text_[e] != '\r') ++e;
-        line = text_.substr(pos_, e - pos_);
-        ++number_;
-        if (e < text_.size()) e += (text_[e] == '\r' && e + 1 < text_.size() && text_[e + 1] == '\n') ? 2 : 1;
-        pos_ = e;
-        return true;
-    }
-    long number() const { return number_ > 0 ? number_ : 1; }  // of the line last returned
-
-   private:
-    std::string_view text_;
-    size_t pos_ = 0;
-    long number_ = 0;
-};
+using scan::iequal;
+using scan::is_digit;
+using scan::is_space;
+using scan::shown;
+using scan::trim;
+using Lines = scan::Lines;
 
 std::string brief(double v) {
     char buf[32];
@@ -149,7 +67,7 @@ bool valid_channels(const std::vector<Channel>& ch) {
 
 class Parser {
    public:
-    Parser(std::string_view text, const std::string& name) : lines_(text), name_(name) {}
+    Parser(std::string_view text, const std::string& name) : name_(name), lines_(text, name_) {}
 
     Motion parse(const BvhOptions& opt);
 
@@ -163,7 +81,9 @@ class Parser {
         while (ti_ >= toks_.size()) {
             std::string_view line;
             if (!lines_.next(line)) return false;
-            split(line);
+            toks_.clear();
+            ti_ = 0;
+            if (!scan::split(line, toks_, kMaxLineTokens)) fail(line_no(), "line has more than 256 words");
         }
         tok = toks_[ti_++];
         return true;
@@ -178,25 +98,15 @@ class Parser {
         tok = toks_[ti_++];
         return true;
     }
-    void split(std::string_view line) {
-        toks_.clear();
-        ti_ = 0;
-        size_t i = 0;
-        while (i < line.size()) {
-            while (i < line.size() && is_space(line[i])) ++i;
-            size_t b = i;
-            while (i < line.size() && !is_space(line[i])) ++i;
-            if (i > b) {
-                if (toks_.size() >= kMaxLineTokens) fail(lines_.number(), "line has more than 256 words");
-                toks_.push_back(line.substr(b, i - b));
-            }
-        }
-    }
-    long line() const { return lines_.number(); }
+    long line_no() const { return lines_.number(); }
+    // A number of the grammar in text_scan.hpp, at most `limit` in size.
     double number(std::string_view t, double limit, const char* what) const {
-        double v;
-        if (!parse_decimal(t, v)) fail(line(), std::string(what) + ": expected a number, got " + shown(t));
-        if (std::fabs(v) > limit) fail(line(), std::string(what) + " " + shown(t) + " is out of range");
+        double v = 0;
+        const scan::Number r = scan::parse_number(t, v);
+        if (r != scan::Number::Ok)
+            fail(line_no(), std::string(what) + (r == scan::Number::NonFinite ? ": expected a finite number, got "
+                                                                               : ": expected a number, got ") + shown(t));
+        if (std::fabs(v) > limit) fail(line_no(), std::string(what) + " " + shown(t) + " is out of range");
         return v;
     }
 
@@ -205,13 +115,25 @@ class Parser {
         bool has_offset = false, has_channels = false, has_children = false, has_end_site = false;
     };
     void parse_hierarchy();
+    void joint_entry(std::string_view t);
+    void read_offset(const std::string& joint);
+    void read_channels(const std::string& joint);
+    std::vector<Channel> channel_list(const std::vector<std::string_view>& rest);
     void open_joint(int parent, bool end_site);
     void check_header(const Open& o, const char* before);
+    void expect_motion();
     void parse_motion_header();
+    std::string_view header_line(std::initializer_list<std::string_view> words, const char* missing,
+                                 const char* expected);
+    void read_frame_count(std::string_view v);
+    void read_frame_time(std::string_view v);
+    void reserve_frames();
     void parse_frames();
+    size_t read_values(std::string_view l, int f);
+    void store_frame();
 
-    Lines lines_;
     std::string name_;
+    Lines lines_;  // reports errors under name_
     std::vector<std::string_view> toks_;
     size_t ti_ = 0;
 
@@ -222,18 +144,19 @@ class Parser {
     long frames_line_ = 0;
     int frames_ = 0;
     double frame_time_ = 0;
+    std::vector<double> row_;         // the values of the motion line being read
+    bool any_translation_ = false;
     // Raw values in file units; scaled once the unit is known.
     std::vector<Vec3> root_;
     std::vector<Quat> rot_;
     std::vector<Vec3> trans_;
-    bool any_translation_ = false;
 };
 
 const std::string& joint_name(const Skeleton& sk, int j) { return sk.joints[size_t(j)].name; }
 
 void Parser::open_joint(int parent, bool end_site) {
     if (sk_.size() >= limits().max_joints)
-        fail(line(), "more than " + std::to_string(limits().max_joints) + " joints (the limit, limits().max_joints)");
+        fail(line_no(), "more than " + std::to_string(limits().max_joints) + " joints (the limit, limits().max_joints)");
     Joint j;
     j.parent = parent;
     j.end_site = end_site;
@@ -242,19 +165,19 @@ void Parser::open_joint(int parent, bool end_site) {
     if (brace) rest.pop_back();
     if (end_site) {
         if (rest.size() != 1 || !iequal(rest[0], "Site"))
-            fail(line(), "expected 'End Site', got 'End' followed by " + shown(rest.empty() ? "" : rest[0]));
+            fail(line_no(), "expected 'End Site', got 'End' followed by " + shown(rest.empty() ? "" : rest[0]));
         j.name = joint_name(sk_, parent) + "_end";
     } else {
         for (size_t i = 0; i < rest.size(); ++i) {
             if (i) j.name += ' ';
             j.name += std::string(rest[i]);
         }
-        if (j.name.empty()) fail(line(), std::string(parent < 0 ? "ROOT" : "JOINT") + " needs a name");
+        if (j.name.empty()) fail(line_no(), std::string(parent < 0 ? "ROOT" : "JOINT") + " needs a name");
     }
     if (!brace) {
         std::string_view t;
-        if (!next_token(t)) fail(line(), "file ends where '{' of joint '" + j.name + "' was expected");
-        if (t != "{") fail(line(), "expected '{' after joint '" + j.name + "', got " + shown(t));
+        if (!next_token(t)) fail(line_no(), "file ends where '{' of joint '" + j.name + "' was expected");
+        if (t != "{") fail(line_no(), "expected '{' after joint '" + j.name + "', got " + shown(t));
     }
     sk_.joints.push_back(std::move(j));
     Open o;
@@ -265,96 +188,118 @@ void Parser::open_joint(int parent, bool end_site) {
 // A joint's OFFSET (and, unless it is an End Site, its CHANNELS) come before its children and '}'.
 void Parser::check_header(const Open& o, const char* before) {
     const Joint& j = sk_.joints[size_t(o.joint)];
-    if (!o.has_offset) fail(line(), "joint '" + j.name + "' has no OFFSET before " + before);
-    if (!j.end_site && !o.has_channels) fail(line(), "joint '" + j.name + "' has no CHANNELS before " + before);
+    if (!o.has_offset) fail(line_no(), "joint '" + j.name + "' has no OFFSET before " + before);
+    if (!j.end_site && !o.has_channels) fail(line_no(), "joint '" + j.name + "' has no CHANNELS before " + before);
+}
+
+void Parser::read_offset(const std::string& jn) {
+    if (stack_.back().has_offset) fail(line_no(), "second OFFSET in joint '" + jn + "'");
+    if (stack_.back().has_children) fail(line_no(), "OFFSET of joint '" + jn + "' comes after its children");
+    Vec3 v;
+    for (int k = 0; k < 3; ++k) {
+        std::string_view x;
+        if (!next_on_line(x)) fail(line_no(), "OFFSET of joint '" + jn + "' needs 3 numbers, got " + std::to_string(k));
+        v[k] = number(x, kMaxLength, "OFFSET");
+    }
+    sk_.joints[size_t(stack_.back().joint)].offset = v;
+    stack_.back().has_offset = true;
+}
+
+// "CHANNELS n name..." after the keyword: the names, checked against the count.
+std::vector<Channel> Parser::channel_list(const std::vector<std::string_view>& rest) {
+    if (rest.empty()) fail(line_no(), "CHANNELS needs a count and channel names");
+    double n = 0;
+    if (scan::parse_number(rest[0], n) != scan::Number::Ok || n != std::floor(n))
+        fail(line_no(), "CHANNELS count must be a whole number, got " + shown(rest[0]));
+    if (n != 3 && n != 6) fail(line_no(), "CHANNELS count must be 3 or 6, got " + shown(rest[0]));
+    if (rest.size() - 1 != size_t(n))
+        fail(line_no(), "CHANNELS says " + std::to_string(int(n)) + " but lists " + std::to_string(rest.size() - 1) +
+                            " channel names");
+    std::vector<Channel> ch;
+    for (size_t i = 1; i < rest.size(); ++i) {
+        Channel c;
+        if (!parse_channel(rest[i], c))
+            fail(line_no(), "unknown channel name " + shown(rest[i]) +
+                                " (expected Xposition, Yposition, Zposition, Xrotation, Yrotation or Zrotation)");
+        for (Channel d : ch)
+            if (d == c) fail(line_no(), std::string("channel ") + channel_name(c) + " is listed twice");
+        ch.push_back(c);
+    }
+    if (!valid_channels(ch)) fail(line_no(), "3 channels must be three rotations or three positions");
+    return ch;
+}
+
+void Parser::read_channels(const std::string& jn) {
+    const int ji = stack_.back().joint;
+    if (sk_.joints[size_t(ji)].end_site) fail(line_no(), "an End Site has no CHANNELS");
+    if (stack_.back().has_channels) fail(line_no(), "second CHANNELS in joint '" + jn + "'");
+    if (stack_.back().has_children) fail(line_no(), "CHANNELS of joint '" + jn + "' come after its children");
+    std::vector<Channel> ch = channel_list(rest_of_line());
+    first_channel_.resize(size_t(sk_.size()), -1);
+    first_channel_[size_t(ji)] = channels_;
+    channels_ += int(ch.size());
+    sk_.joints[size_t(ji)].channels = std::move(ch);
+    stack_.back().has_channels = true;
+}
+
+// One keyword inside the innermost open joint.
+void Parser::joint_entry(std::string_view t) {
+    const int ji = stack_.back().joint;
+    const std::string jn = joint_name(sk_, ji);
+    const bool end = sk_.joints[size_t(ji)].end_site;
+    if (iequal(t, "OFFSET")) {
+        read_offset(jn);
+    } else if (iequal(t, "CHANNELS")) {
+        read_channels(jn);
+    } else if (iequal(t, "JOINT")) {
+        if (end) fail(line_no(), "JOINT inside an End Site");
+        if (stack_.back().has_end_site)
+            fail(line_no(), "JOINT after the End Site of joint '" + jn + "' (a joint with an End Site has no other children)");
+        check_header(stack_.back(), "its children");
+        stack_.back().has_children = true;
+        open_joint(ji, false);
+    } else if (iequal(t, "End")) {
+        if (end) fail(line_no(), "End Site inside an End Site");
+        if (stack_.back().has_end_site) fail(line_no(), "second End Site in joint '" + jn + "'");
+        check_header(stack_.back(), "its End Site");
+        stack_.back().has_children = stack_.back().has_end_site = true;
+        open_joint(ji, true);
+    } else if (t == "}") {
+        check_header(stack_.back(), "'}'");
+        stack_.pop_back();
+    } else if (iequal(t, "ROOT")) {
+        fail(line_no(), "ROOT inside joint '" + jn + "': a file has one ROOT (missing '}'?)");
+    } else if (iequal(t, "MOTION")) {
+        fail(line_no(), "MOTION inside joint '" + jn + "': missing '}'");
+    } else {
+        fail(line_no(), "unexpected " + shown(t) + " in joint '" + jn + "' (expected OFFSET, CHANNELS, JOINT, End Site or '}')");
+    }
 }
 
 void Parser::parse_hierarchy() {
     std::string_view t;
-    if (!next_token(t)) fail(line(), "empty file: expected HIERARCHY");
-    if (!iequal(t, "HIERARCHY")) fail(line(), "expected HIERARCHY at the start, got " + shown(t));
-    if (!next_token(t)) fail(line(), "file ends after HIERARCHY: expected ROOT");
-    if (!iequal(t, "ROOT")) fail(line(), "expected ROOT after HIERARCHY, got " + shown(t));
+    if (!next_token(t)) fail(line_no(), "empty file: expected HIERARCHY");
+    if (!iequal(t, "HIERARCHY")) fail(line_no(), "expected HIERARCHY at the start, got " + shown(t));
+    if (!next_token(t)) fail(line_no(), "file ends after HIERARCHY: expected ROOT");
+    if (!iequal(t, "ROOT")) fail(line_no(), "expected ROOT after HIERARCHY, got " + shown(t));
     open_joint(-1, false);
     while (!stack_.empty()) {
-        const int ji = stack_.back().joint;
-        const std::string jn = joint_name(sk_, ji);
-        const bool end = sk_.joints[size_t(ji)].end_site;
-        if (!next_token(t)) fail(line(), "file ends inside joint '" + jn + "': missing '}'");
-        if (iequal(t, "OFFSET")) {
-            if (stack_.back().has_offset) fail(line(), "second OFFSET in joint '" + jn + "'");
-            if (stack_.back().has_children) fail(line(), "OFFSET of joint '" + jn + "' comes after its children");
-            Vec3 v;
-            for (int k = 0; k < 3; ++k) {
-                std::string_view x;
-                if (!next_on_line(x)) fail(line(), "OFFSET of joint '" + jn + "' needs 3 numbers, got " + std::to_string(k));
-                v[k] = number(x, kMaxLength, "OFFSET");
-            }
-            sk_.joints[size_t(ji)].offset = v;
-            stack_.back().has_offset = true;
-        } else if (iequal(t, "CHANNELS")) {
-            if (end) fail(line(), "an End Site has no CHANNELS");
-            if (stack_.back().has_channels) fail(line(), "second CHANNELS in joint '" + jn + "'");
-            if (stack_.back().has_children) fail(line(), "CHANNELS of joint '" + jn + "' come after its children");
-            std::vector<std::string_view> rest = rest_of_line();
-            if (rest.empty()) fail(line(), "CHANNELS needs a count and channel names");
-            double n;
-            if (!parse_decimal(rest[0], n) || n != std::floor(n))
-                fail(line(), "CHANNELS count must be a whole number, got " + shown(rest[0]));
-            if (n != 3 && n != 6) fail(line(), "CHANNELS count must be 3 or 6, got " + shown(rest[0]));
-            if (rest.size() - 1 != size_t(n))
-                fail(line(), "CHANNELS says " + std::to_string(int(n)) + " but lists " +
-                                 std::to_string(rest.size() - 1) + " channel names");
-            std::vector<Channel> ch;
-            for (size_t i = 1; i < rest.size(); ++i) {
-                Channel c;
-                if (!parse_channel(rest[i], c))
-                    fail(line(), "unknown channel name " + shown(rest[i]) +
-                                     " (expected Xposition, Yposition, Zposition, Xrotation, Yrotation or Zrotation)");
-                for (Channel d : ch)
-                    if (d == c) fail(line(), std::string("channel ") + channel_name(c) + " is listed twice");
-                ch.push_back(c);
-            }
-            if (!valid_channels(ch))
-                fail(line(), "3 channels must be three rotations or three positions");
-            sk_.joints[size_t(ji)].channels = ch;
-            first_channel_.resize(size_t(sk_.size()), -1);
-            first_channel_[size_t(ji)] = channels_;
-            channels_ += int(ch.size());
-            stack_.back().has_channels = true;
-        } else if (iequal(t, "JOINT")) {
-            if (end) fail(line(), "JOINT inside an End Site");
-            if (stack_.back().has_end_site)
-                fail(line(), "JOINT after the End Site of joint '" + jn + "' (a joint with an End Site has no other children)");
-            check_header(stack_.back(), "its children");
-            stack_.back().has_children = true;
-            open_joint(ji, false);
-        } else if (iequal(t, "End")) {
-            if (end) fail(line(), "End Site inside an End Site");
-            if (stack_.back().has_end_site) fail(line(), "second End Site in joint '" + jn + "'");
-            check_header(stack_.back(), "its End Site");
-            stack_.back().has_children = stack_.back().has_end_site = true;
-            open_joint(ji, true);
-        } else if (t == "}") {
-            check_header(stack_.back(), "'}'");
-            stack_.pop_back();
-        } else if (iequal(t, "ROOT")) {
-            fail(line(), "ROOT inside joint '" + jn + "': a file has one ROOT (missing '}'?)");
-        } else if (iequal(t, "MOTION")) {
-            fail(line(), "MOTION inside joint '" + jn + "': missing '}'");
-        } else {
-            fail(line(), "unexpected " + shown(t) + " in joint '" + jn +
-                             "' (expected OFFSET, CHANNELS, JOINT, End Site or '}')");
-        }
+        if (!next_token(t))
+            fail(line_no(), "file ends inside joint '" + joint_name(sk_, stack_.back().joint) + "': missing '}'");
+        joint_entry(t);
     }
     first_channel_.resize(size_t(sk_.size()), -1);
-    if (!next_token(t)) fail(line(), "file ends after the hierarchy: MOTION section missing");
+    expect_motion();
+}
+
+void Parser::expect_motion() {
+    std::string_view t;
+    if (!next_token(t)) fail(line_no(), "file ends after the hierarchy: MOTION section missing");
     if (iequal(t, "ROOT"))
-        fail(line(), "a second ROOT: this loader supports one root per file (found after '" +
-                         joint_name(sk_, 0) + "')");
-    if (!iequal(t, "MOTION")) fail(line(), "expected MOTION after the hierarchy, got " + shown(t));
+        fail(line_no(), "a second ROOT: this loader supports one root per file (found after '" + joint_name(sk_, 0) + "')");
+    if (!iequal(t, "MOTION")) fail(line_no(), "expected MOTION after the hierarchy, got " + shown(t));
     std::string_view extra;
-    if (next_on_line(extra)) fail(line(), "unexpected " + shown(extra) + " after MOTION");
+    if (next_on_line(extra)) fail(line_no(), "unexpected " + shown(extra) + " after MOTION");
 }
 
 // "Frames:" and "Frame Time:" with any case and spacing; `value` gets the text after the colon.
@@ -371,95 +316,165 @@ bool header_field(std::string_view line, std::initializer_list<std::string_view>
     return true;
 }
 
-void Parser::parse_motion_header() {
+// The next non-blank line, which must be the header field `words`; returns its value.
+std::string_view Parser::header_line(std::initializer_list<std::string_view> words, const char* missing,
+                                     const char* expected) {
     std::string_view l, v;
     do {
-        if (!lines_.next(l)) fail(line(), "file ends after MOTION: expected 'Frames:'");
+        if (!lines_.next(l)) fail(line_no(), missing);
     } while (trim(l).empty());
-    if (!header_field(l, {"Frames"}, v)) fail(line(), "expected 'Frames: N' after MOTION, got " + shown(trim(l)));
-    frames_line_ = line();
-    if (v.empty() || v.size() > 12 || !std::all_of(v.begin(), v.end(), is_digit))
-        fail(line(), "Frames: expected a whole number, got " + shown(v));
-    long long n = std::atoll(std::string(v).c_str());
-    if (n <= 0) fail(line(), "Frames: 0 - the motion has no frames");
-    if (n > limits().max_frames)
-        fail(line(), "Frames: " + std::string(v) + " is more than the limit of " +
-                         std::to_string(limits().max_frames) + " frames (limits().max_frames)");
-    if (n * (long long)sk_.size() > limits().max_poses)
-        fail(line(), "Frames: " + std::string(v) + " x " + std::to_string(sk_.size()) +
-                         " joints is more than the limit of " + std::to_string(limits().max_poses) +
-                         " joint poses (limits().max_poses)");
-    frames_ = int(n);
+    if (!header_field(l, words, v)) fail(line_no(), std::string(expected) + ", got " + shown(trim(l)));
+    return v;
+}
 
-    do {
-        if (!lines_.next(l)) fail(line(), "file ends after Frames: expected 'Frame Time:'");
-    } while (trim(l).empty());
-    if (!header_field(l, {"Frame", "Time"}, v))
-        fail(line(), "expected 'Frame Time: seconds' after Frames, got " + shown(trim(l)));
-    double ft;
-    if (!parse_decimal(v, ft)) fail(line(), "Frame Time: expected a number of seconds, got " + shown(v));
-    if (!(ft > 0)) fail(line(), "Frame Time must be positive, got " + shown(v));
-    if (!std::isfinite(1.0 / ft)) fail(line(), "Frame Time " + shown(v) + " is too small");
+void Parser::read_frame_count(std::string_view v) {
+    frames_line_ = line_no();
+    long long n = 0;
+    if (v.empty() || !is_digit(v[0]) || !scan::parse_integer(v, n, 12))
+        fail(line_no(), "Frames: expected a whole number, got " + shown(v));
+    if (n <= 0) fail(line_no(), "Frames: 0 - the motion has no frames");
+    if (n > limits().max_frames)
+        fail(line_no(), "Frames: " + std::string(v) + " is more than the limit of " + std::to_string(limits().max_frames) +
+                            " frames (limits().max_frames)");
+    if (n * (long long)sk_.size() > limits().max_poses)
+        fail(line_no(), "Frames: " + std::string(v) + " x " + std::to_string(sk_.size()) +
+                            " joints is more than the limit of " + std::to_string(limits().max_poses) +
+                            " joint poses (limits().max_poses)");
+    frames_ = int(n);
+}
+
+void Parser::read_frame_time(std::string_view v) {
+    double ft = 0;
+    if (scan::parse_number(v, ft) != scan::Number::Ok)
+        fail(line_no(), "Frame Time: expected a number of seconds, got " + shown(v));
+    if (!(ft > 0)) fail(line_no(), "Frame Time must be positive, got " + shown(v));
+    if (!std::isfinite(1.0 / ft)) fail(line_no(), "Frame Time " + shown(v) + " is too small");
     frame_time_ = ft;
 }
 
-void Parser::parse_frames() {
+void Parser::parse_motion_header() {
+    read_frame_count(header_line({"Frames"}, "file ends after MOTION: expected 'Frames:'", "expected 'Frames: N' after MOTION"));
+    read_frame_time(header_line({"Frame", "Time"}, "file ends after Frames: expected 'Frame Time:'",
+                                "expected 'Frame Time: seconds' after Frames"));
+}
+
+// Room for every frame at once, so no frame reallocates. A hostile 'Frames:' cannot make this
+// large: a motion line holds at least two bytes per value, so the text bounds the frames.
+void Parser::reserve_frames() {
+    const size_t J = size_t(sk_.size());
+    const size_t fit = lines_.bytes_left() / (2 * size_t(channels_)) + 1;
+    const size_t frames = std::min(size_t(frames_), fit);
+    root_.reserve(frames);
+    rot_.reserve(frames * J);
+    if (any_translation_) trans_.reserve(frames * J);
+    row_.resize(size_t(channels_));
+}
+
+// The values of motion line `l` (frame f + 1, 0-based f) into row_; returns how many there were.
+size_t Parser::read_values(std::string_view l, int f) {
+    size_t i = 0, count = 0;
+    const size_t n = l.size();
+    while (true) {
+        while (i < n && is_space(l[i])) ++i;
+        if (i >= n) return count;
+        const size_t b = i;
+        while (i < n && !is_space(l[i])) ++i;
+        if (count >= row_.size())
+            fail(line_no(), "motion line has more than " + std::to_string(channels_) + " values (the hierarchy has " +
+                                std::to_string(channels_) + " channels)");
+        const std::string_view t = l.substr(b, i - b);
+        const scan::Number r = scan::parse_number(t, row_[count]);
+        if (r != scan::Number::Ok)
+            fail(line_no(), "frame " + std::to_string(f + 1) + ", value " + std::to_string(count + 1) +
+                                (r == scan::Number::NonFinite ? ": expected a finite number, got " : ": expected a number, got ") +
+                                shown(t));
+        ++count;
+    }
+}
+
+// row_ as one frame: the root position and every joint's rotation (and translation).
+void Parser::store_frame() {
     const int J = sk_.size();
-    std::vector<double> row(static_cast<size_t>(channels_));
-    for (int j = 1; j < J; ++j)
+    Vec3 root = sk_.joints[0].offset;
+    for (int j = 0; j < J; ++j) {
+        const Joint& jt = sk_.joints[size_t(j)];
+        Vec3 pos = Vec3::Zero();
+        int axes[3] = {0, 0, 0}, nrot = 0;
+        double angles[3] = {0, 0, 0};
+        for (size_t c = 0; c < jt.channels.size(); ++c) {
+            double v = row_[size_t(first_channel_[size_t(j)]) + c];
+            Channel ch = jt.channels[c];
+            if (is_rotation(ch)) {
+                if (std::fabs(v) > kMaxAngle) fail(line_no(), "rotation of " + brief(v) + " degrees is out of range");
+                axes[nrot] = axis_of(ch);
+                angles[nrot++] = v * kDegToRad;
+            } else {
+                if (std::fabs(v) > kMaxLength) fail(line_no(), "position " + brief(v) + " is out of range");
+                pos[axis_of(ch)] = v;
+            }
+        }
+        rot_.push_back(nrot == 3 ? euler_rotation(axes, angles) : Quat::Identity());
+        if (j == 0) root += pos;
+        if (any_translation_) trans_.push_back(j == 0 ? Vec3::Zero() : pos);
+    }
+    root_.push_back(root);
+}
+
+void Parser::parse_frames() {
+    for (int j = 1; j < sk_.size(); ++j)
         for (Channel c : sk_.joints[size_t(j)].channels) any_translation_ |= !is_rotation(c);
+    reserve_frames();
     std::string_view l;
     int f = 0;
     while (lines_.next(l)) {
-        size_t i = 0, count = 0;
-        while (true) {
-            while (i < l.size() && is_space(l[i])) ++i;
-            if (i >= l.size()) break;
-            size_t b = i;
-            while (i < l.size() && !is_space(l[i])) ++i;
-            if (count >= row.size())
-                fail(line(), "motion line has more than " + std::to_string(channels_) + " values (the hierarchy has " +
-                                 std::to_string(channels_) + " channels)");
-            std::string_view t = l.substr(b, i - b);
-            if (!parse_decimal(t, row[count]))
-                fail(line(), "frame " + std::to_string(f + 1) + ", value " + std::to_string(count + 1) +
-                                 ": expected a number, got " + shown(t));
-            ++count;
-        }
+        const size_t count = read_values(l, f);
         if (count == 0) continue;  // blank line
-        if (f == frames_)
-            fail(line(), "more motion lines than 'Frames: " + std::to_string(frames_) + "' says");
-        if (count != row.size())
-            fail(line(), "motion line has " + std::to_string(count) + " values; the hierarchy has " +
-                             std::to_string(channels_) + " channels");
-        Vec3 root = sk_.joints[0].offset;
-        for (int j = 0; j < J; ++j) {
-            const Joint& jt = sk_.joints[size_t(j)];
-            Vec3 pos = Vec3::Zero();
-            int axes[3] = {0, 0, 0}, nrot = 0;
-            double angles[3] = {0, 0, 0};
-            for (size_t c = 0; c < jt.channels.size(); ++c) {
-                double v = row[size_t(first_channel_[size_t(j)]) + c];
-                Channel ch = jt.channels[c];
-                if (is_rotation(ch)) {
-                    if (std::fabs(v) > kMaxAngle) fail(line(), "rotation of " + brief(v) + " degrees is out of range");
-                    axes[nrot] = axis_of(ch);
-                    angles[nrot++] = v * kDegToRad;
-                } else {
-                    if (std::fabs(v) > kMaxLength) fail(line(), "position " + brief(v) + " is out of range");
-                    pos[axis_of(ch)] = v;
-                }
-            }
-            rot_.push_back(nrot == 3 ? euler_rotation(axes, angles) : Quat::Identity());
-            if (j == 0) root += pos;
-            if (any_translation_) trans_.push_back(j == 0 ? Vec3::Zero() : pos);
-        }
-        root_.push_back(root);
+        if (f == frames_) fail(line_no(), "more motion lines than 'Frames: " + std::to_string(frames_) + "' says");
+        if (count != row_.size())
+            fail(line_no(), "motion line has " + std::to_string(count) + " values; the hierarchy has " +
+                                std::to_string(channels_) + " channels");
+        store_frame();
         ++f;
     }
     if (f < frames_)
-        fail(line(), "file ends after " + std::to_string(f) + " of the " + std::to_string(frames_) +
-                         " frames that 'Frames:' announces");
+        fail(line_no(), "file ends after " + std::to_string(f) + " of the " + std::to_string(frames_) +
+                            " frames that 'Frames:' announces");
+}
+
+// The rest pose's largest extent (the offsets alone), or frame 0's when the rest pose is flat
+// (all offsets zero, e.g. translation-driven joints).
+double rest_height(const Motion& m) {
+    const int J = m.joints();
+    std::vector<Vec3> rest(static_cast<size_t>(J), Vec3::Zero());
+    for (int j = 1; j < J; ++j) {
+        const Joint& jt = m.skeleton.joints[size_t(j)];
+        rest[size_t(j)] = rest[size_t(jt.parent)] + jt.offset;
+    }
+    auto extent = [](const std::vector<Vec3>& p) {
+        Vec3 lo = p[0], hi = p[0];
+        for (const Vec3& q : p) { lo = lo.cwiseMin(q); hi = hi.cwiseMax(q); }
+        return (hi - lo).maxCoeff();
+    };
+    double h = extent(rest);
+    if (!(h > 0)) h = extent(forward_kinematics(m, 0));
+    return h;
+}
+
+// Metres per file unit (given, or detected) applied to offsets and positions; m.unit names it.
+void apply_unit(Motion& m, double scale) {
+    if (scale > 0) {
+        std::string guess;
+        double s = detect_unit_scale(1.7 / scale, guess);
+        char buf[48];
+        std::snprintf(buf, sizeof buf, "%.6g m", scale);
+        m.unit = std::fabs(s - scale) <= 1e-9 * scale ? guess : std::string(buf);
+    } else {
+        scale = detect_unit_scale(rest_height(m), m.unit);
+    }
+    m.unit_scale = scale;
+    for (Joint& j : m.skeleton.joints) j.offset *= scale;
+    for (Vec3& p : m.root_position) p *= scale;
+    for (Vec3& p : m.translation) p *= scale;
 }
 
 Motion Parser::parse(const BvhOptions& opt) {
@@ -478,36 +493,7 @@ Motion Parser::parse(const BvhOptions& opt) {
     m.root_position = std::move(root_);
     m.rotation = std::move(rot_);
     m.translation = std::move(trans_);  // empty unless a non-root joint has position channels
-
-    // Unit: the rest pose's largest extent (the offsets alone), or frame 0's when the rest pose is
-    // flat (all offsets zero, e.g. translation-driven joints).
-    double scale = opt.unit_scale;
-    if (scale > 0) {
-        std::string guess;
-        double s = detect_unit_scale(1.7 / scale, guess);
-        char buf[48];
-        std::snprintf(buf, sizeof buf, "%.6g m", scale);
-        m.unit = std::fabs(s - scale) <= 1e-9 * scale ? guess : std::string(buf);
-    } else {
-        std::vector<Vec3> rest(static_cast<size_t>(J), Vec3::Zero());
-        for (int j = 1; j < J; ++j) {
-            const Joint& jt = m.skeleton.joints[size_t(j)];
-            rest[size_t(j)] = rest[size_t(jt.parent)] + jt.offset;
-        }
-        auto extent = [](const std::vector<Vec3>& p) {
-            Vec3 lo = p[0], hi = p[0];
-            for (const Vec3& q : p) { lo = lo.cwiseMin(q); hi = hi.cwiseMax(q); }
-            return (hi - lo).maxCoeff();
-        };
-        double h = extent(rest);
-        if (!(h > 0)) h = extent(forward_kinematics(m, 0));
-        scale = detect_unit_scale(h, m.unit);
-    }
-    m.unit_scale = scale;
-    for (Joint& j : m.skeleton.joints) j.offset *= scale;
-    for (Vec3& p : m.root_position) p *= scale;
-    for (Vec3& p : m.translation) p *= scale;
-
+    apply_unit(m, opt.unit_scale);
     if (opt.drop_tpose) {
         if (m.frames() < 2) fail(frames_line_, "cannot drop the T-pose frame of a motion with one frame");
         m.root_position.erase(m.root_position.begin());
@@ -586,9 +572,8 @@ std::string writable_name(const std::string& n, int j) {
     return t.empty() ? "joint" + std::to_string(j) : std::string(t);
 }
 
-}  // namespace
-
-std::string write_bvh(const Motion& m) {
+// Each joint's children, in index order; checks the motion can be written.
+std::vector<std::vector<int>> writable_children(const Motion& m) {
     const int J = m.joints(), F = m.frames();
     if (J == 0) throw InputError("write_bvh: the motion has no joints");
     if (F == 0) throw InputError("write_bvh: the motion has no frames");
@@ -603,41 +588,50 @@ std::string write_bvh(const Motion& m) {
             throw InputError("write_bvh: joint 0 must be the only root and parents must come before children");
         if (p >= 0) children[size_t(p)].push_back(j);
     }
+    return children;
+}
 
-    // Channels per joint: the stored list, or the defaults; plus position or rotation channels
-    // when the motion needs them and the list lacks them (so nothing is lost on the way out).
-    std::vector<std::vector<Channel>> ch(static_cast<size_t>(J));
+bool written_as_end_site(const Motion& m, const std::vector<std::vector<int>>& children, int j) {
+    return j != 0 && m.skeleton.joints[size_t(j)].end_site && children[size_t(j)].empty();
+}
+
+// Channels per joint: the stored list, or the defaults; plus position or rotation channels
+// when the motion needs them and the list lacks them (so nothing is lost on the way out).
+std::vector<Channel> written_channels(const Motion& m, int j) {
     using C = Channel;
-    for (int j = 0; j < J; ++j) {
-        const Joint& jt = m.skeleton.joints[size_t(j)];
-        if (j != 0 && jt.end_site && children[size_t(j)].empty()) continue;
-        std::vector<Channel> c = jt.channels;
-        if (!valid_channels(c)) {
-            c = j == 0 ? std::vector<Channel>{C::Xposition, C::Yposition, C::Zposition, C::Zrotation, C::Xrotation, C::Yrotation}
-                       : std::vector<Channel>{C::Zrotation, C::Xrotation, C::Yrotation};
-        }
-        bool has_pos = !is_rotation(c[0]) || (c.size() == 6), has_rot = c.size() == 6 || is_rotation(c[0]);
-        bool need_pos = false, need_rot = false;
-        for (int f = 0; f < F; ++f) {
-            if (j == 0) need_pos |= (m.root_position[size_t(f)] != jt.offset);
-            else if (!m.translation.empty()) need_pos |= (m.translation[size_t(f) * J + j] != Vec3::Zero());
-            const Quat& q = m.rot(f, j);
-            need_rot |= q.vec().squaredNorm() > 1e-30;
-        }
-        if (need_pos && !has_pos) c.insert(c.begin(), {C::Xposition, C::Yposition, C::Zposition});
-        if (need_rot && !has_rot) c.insert(c.end(), {C::Zrotation, C::Xrotation, C::Yrotation});
-        ch[size_t(j)] = c;
+    const Joint& jt = m.skeleton.joints[size_t(j)];
+    std::vector<Channel> c = jt.channels;
+    if (!valid_channels(c)) {
+        c = j == 0 ? std::vector<Channel>{C::Xposition, C::Yposition, C::Zposition, C::Zrotation, C::Xrotation, C::Yrotation}
+                   : std::vector<Channel>{C::Zrotation, C::Xrotation, C::Yrotation};
     }
+    bool has_pos = !is_rotation(c[0]) || (c.size() == 6), has_rot = c.size() == 6 || is_rotation(c[0]);
+    bool need_pos = false, need_rot = false;
+    const int J = m.joints();
+    for (int f = 0; f < m.frames(); ++f) {
+        if (j == 0) need_pos |= (m.root_position[size_t(f)] != jt.offset);
+        else if (!m.translation.empty()) need_pos |= (m.translation[size_t(f) * J + j] != Vec3::Zero());
+        const Quat& q = m.rot(f, j);
+        need_rot |= q.vec().squaredNorm() > 1e-30;
+    }
+    if (need_pos && !has_pos) c.insert(c.begin(), {C::Xposition, C::Yposition, C::Zposition});
+    if (need_rot && !has_rot) c.insert(c.end(), {C::Zrotation, C::Xrotation, C::Yrotation});
+    return c;
+}
 
-    std::string out = "HIERARCHY\n";
-    std::vector<int> order;  // depth-first, the order of values on a motion line
+// The HIERARCHY section, depth first; returns the joints in that order (the order of values on a
+// motion line).
+std::vector<int> write_hierarchy(std::string& out, const Motion& m, const std::vector<std::vector<int>>& children,
+                                 const std::vector<std::vector<Channel>>& ch) {
+    out += "HIERARCHY\n";
+    std::vector<int> order;
     struct Item { int joint; size_t next_child; };
     std::vector<Item> stack{{0, 0}};
     auto indent = [&](size_t depth) { out.append(depth * 2, ' '); };
     auto open = [&](int j, size_t depth) {
         const Joint& jt = m.skeleton.joints[size_t(j)];
         indent(depth);
-        bool as_end = jt.end_site && children[size_t(j)].empty() && j != 0;
+        bool as_end = written_as_end_site(m, children, j);
         if (as_end) out += "End Site\n";
         else out += (j == 0 ? "ROOT " : "JOINT ") + writable_name(jt.name, j) + "\n";
         indent(depth);
@@ -671,6 +665,44 @@ std::string write_bvh(const Motion& m) {
             out += "}\n";
         }
     }
+    return order;
+}
+
+// One motion line: the values of every joint in `order`, in its channels' order.
+void write_frame(std::string& out, const Motion& m, int f, const std::vector<int>& order,
+                 const std::vector<std::vector<Channel>>& ch) {
+    const int J = m.joints();
+    bool first = true;
+    for (int j : order) {
+        const std::vector<Channel>& c = ch[size_t(j)];
+        if (c.empty()) continue;
+        Vec3 pos = j == 0 ? Vec3(m.root_position[size_t(f)] - m.skeleton.joints[0].offset)
+                          : (m.translation.empty() ? Vec3::Zero() : m.translation[size_t(f) * J + j]);
+        int axes[3], n = 0;
+        for (Channel x : c)
+            if (is_rotation(x)) axes[n++] = axis_of(x);
+        double ang[3] = {0, 0, 0};
+        if (n == 3) euler_angles(m.rot(f, j), axes, ang);
+        n = 0;
+        for (Channel x : c) {
+            if (!first) out += ' ';
+            first = false;
+            append_number(out, is_rotation(x) ? ang[n++] * kRadToDeg : pos[axis_of(x)]);
+        }
+    }
+    out += "\n";
+}
+
+}  // namespace
+
+std::string write_bvh(const Motion& m) {
+    const std::vector<std::vector<int>> children = writable_children(m);
+    const int J = m.joints(), F = m.frames();
+    std::vector<std::vector<Channel>> ch(static_cast<size_t>(J));
+    for (int j = 0; j < J; ++j)
+        if (!written_as_end_site(m, children, j)) ch[size_t(j)] = written_channels(m, j);
+    std::string out;
+    const std::vector<int> order = write_hierarchy(out, m, children, ch);
 
     // The frame time with the fewest digits that reads back as the same double, so fps survives.
     char ft[40];
@@ -679,27 +711,7 @@ std::string write_bvh(const Motion& m) {
         if (std::strtod(ft, nullptr) == 1.0 / m.fps) break;
     }
     out += "MOTION\nFrames: " + std::to_string(F) + "\nFrame Time: " + ft + "\n";
-    for (int f = 0; f < F; ++f) {
-        bool first = true;
-        for (int j : order) {
-            const std::vector<Channel>& c = ch[size_t(j)];
-            if (c.empty()) continue;
-            Vec3 pos = j == 0 ? Vec3(m.root_position[size_t(f)] - m.skeleton.joints[0].offset)
-                              : (m.translation.empty() ? Vec3::Zero() : m.translation[size_t(f) * J + j]);
-            int axes[3], n = 0;
-            for (Channel x : c)
-                if (is_rotation(x)) axes[n++] = axis_of(x);
-            double ang[3] = {0, 0, 0};
-            if (n == 3) euler_angles(m.rot(f, j), axes, ang);
-            n = 0;
-            for (Channel x : c) {
-                if (!first) out += ' ';
-                first = false;
-                append_number(out, is_rotation(x) ? ang[n++] * kRadToDeg : pos[axis_of(x)]);
-            }
-        }
-        out += "\n";
-    }
+    for (int f = 0; f < F; ++f) write_frame(out, m, f, order, ch);
     return out;
 }
 
