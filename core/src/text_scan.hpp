@@ -118,6 +118,13 @@ inline Number parse_number(std::string_view t, double& out) {
     return std::isfinite(v) ? Number::Ok : Number::NonFinite;
 }
 
+// The error for token t that is not a number: "WHAT: expected a number, got 't'", or "a finite
+// number" when t is inf, nan or too large for a double.
+inline std::string number_error(std::string_view what, std::string_view t, Number r) {
+    return std::string(what) + (r == Number::NonFinite ? ": expected a finite number, got " : ": expected a number, got ") +
+           shown(t);
+}
+
 // A whole number: [sign] digits, at most `max_digits` digits (<= 18, so it fits in 64 bits).
 inline bool parse_integer(std::string_view t, long long& out, size_t max_digits = 18) {
     size_t i = (!t.empty() && (t[0] == '+' || t[0] == '-')) ? 1 : 0;
@@ -193,7 +200,22 @@ public:
     }
     long line() const { return lines_.number(); }
     size_t lines_left() const { return lines_.lines_left(); }
+    size_t bytes_left() const { return lines_.bytes_left(); }
     [[noreturn]] void fail(const std::string& reason) const { throw ParseError(lines_.file(), line(), reason); }
+
+    // Token t as a finite number (with allow_inf, +-inf too), else a ParseError naming `what`.
+    double number(std::string_view t, std::string_view what, bool allow_inf = false) const {
+        double v = 0;
+        const Number r = parse_number(t, v);
+        if (r != Number::Ok && !(allow_inf && r == Number::NonFinite && !std::isnan(v))) fail(number_error(what, t, r));
+        return v;
+    }
+    // Token t as a whole number of at most max_digits digits, else a ParseError naming `what`.
+    long long integer(std::string_view t, std::string_view what, size_t max_digits = 9) const {
+        long long v = 0;
+        if (!parse_integer(t, v, max_digits)) fail(std::string(what) + ": expected a whole number, got " + shown(t));
+        return v;
+    }
 
     std::vector<std::string_view> tok;
 
