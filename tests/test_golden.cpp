@@ -11,9 +11,11 @@
 #include "mograph/motion_io.hpp"
 #include "mograph/policy.hpp"
 #include "mograph/q_learning.hpp"
+#include "mograph/rollout.hpp"
 #include "mograph/schedule.hpp"
 #include "mograph/session.hpp"
 #include "mograph/synthetic.hpp"
+#include "mograph/value_iteration.hpp"
 #include "test_support.hpp"
 
 using namespace mograph;
@@ -90,6 +92,22 @@ json frames_golden(const Motion& m) {
     ViewerFrames v = decode_viewer_frames(b);
     return {{"encode_viewer_frames", golden::bytes_digest(b)}, {"frames", v.frames}, {"joints", v.joints},
             {"fps", v.fps}, {"markers", v.markers}, {"name", m.name}};
+}
+
+template <class T> json vector_digest(const std::vector<T>& v) {
+    return golden::bytes_digest(std::string_view(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T)));
+}
+
+json motion_digest(const Motion& m) {  // poses at full double precision
+    return {{"frames", m.frames()}, {"joints", m.joints()},
+            {"root_position", golden::bytes_digest(std::string_view(reinterpret_cast<const char*>(m.root_position.data()), m.root_position.size() * sizeof(Vec3)))},
+            {"rotation", golden::bytes_digest(std::string_view(reinterpret_cast<const char*>(m.rotation.data()), m.rotation.size() * sizeof(Quat)))}};
+}
+
+json replay_golden(const Session::Replay& r) {
+    return {{"frames", golden::bytes_digest(encode_viewer_frames(r.frames))}, {"trajectory", vector_digest(r.trajectory)},
+            {"edge", vector_digest(r.edge)}, {"target", vector_digest(r.target)}, {"mean_reward", r.mean_reward},
+            {"steps", r.steps}};
 }
 
 const MotionGraph& walker_graph(GraphBuildReport* report = nullptr) {
@@ -174,4 +192,69 @@ TEST(Golden, C3d85_02ViewerFrames) {
     auto m = load_motions({test::mocap("cmu/c3d/85_02.c3d")});
     ASSERT_EQ(m.size(), 1u);
     golden::expect_matches_golden("frames_c3d_85_02", frames_golden(m[0]));
+}
+
+// A rollout of the exact optimum (value iteration, relative mode: no learner involved) on the
+// walker graph, and the motion synthesized from it (blended transitions) at double precision.
+TEST(Golden, WalkerRolloutMotion) {
+    const MotionGraph& g = walker_graph();
+    EnvOptions o;
+    o.mode = StateMode::Relative;
+    Environment env(g, o);
+    ViResult vi = value_iteration_relative(env);
+    Policy p = vi_policy(env, vi);
+    Schedule replay = parse_replay_schedule("4s:+x,4s:+z,4s:-x,2.5s:-z");
+    RolloutResult r = rollout(env, p, replay);
+    std::vector<int> step;
+    std::vector<Pose> dense = dense_path(env, r.poses.front(), r.edges, &step);
+    std::vector<double> dense_xz;
+    for (const Pose& q : dense) dense_xz.insert(dense_xz.end(), {q.x, q.z, q.yaw});
+    golden::expect_matches_golden(
+        "rollout_walker",
+        {{"value_iteration", {{"iterations", vi.iterations}, {"residual", vi.residual}, {"q", vector_digest(vi.q)}, {"v", vector_digest(vi.v)}}},
+         {"q_table_hash", q_table_hash(p)},
+         {"rollout_to_json", golden::with_long_arrays_hashed(rollout_to_json(r))},
+         {"rollout_motion", motion_digest(rollout_motion(env, r, 0))},
+         {"dense_path", vector_digest(dense_xz)},
+         {"dense_path_step", vector_digest(step)}});
+}
+
+// The plain-data glue the browser and the server share (Session), in its JSON dialect: every
+// reply of a fixed sequence of calls on the walker.
+TEST(Golden, WalkerSession) {
+    Session s;
+    json out;
+    out["01 load_walker"] = s.load_walker();
+    out["02 build_graph {}"] = s.build_graph(json::object());
+    out["03 graph_view_json"] = golden::with_long_arrays_hashed(s.graph_view_json());
+    out["04 graph_json"] = golden::bytes_digest(s.graph_json());
+    out["05 start_training relative"] = s.start_training({{"schedule", "exp2-2"}, {"mode", "relative"}, {"episodes", 1000}, {"seed", 1}});
+    out["06 train_chunk 400"] = golden::with_long_arrays_hashed(s.train_chunk(400));
+    out["07 train_chunk 1000"] = golden::with_long_arrays_hashed(s.train_chunk(1000));
+    out["08 q_hash"] = s.q_hash();
+    out["09 rollout 4s:+x,4s:+z,4s:-x"] = replay_golden(s.rollout("4s:+x,4s:+z,4s:-x"));
+    out["10 export_bvh"] = golden::bytes_digest(s.export_bvh());
+    Session::GridPicture pic = s.grid_image(128);
+    out["11 grid_image 128"] = {{"png", golden::bytes_digest(pic.png)}, {"width", pic.width}, {"height", pic.height},
+                                {"block", pic.block}, {"window", pic.window}, {"grey_scale", pic.grey_scale},
+                                {"local_minima", pic.local_minima}, {"selected", pic.selected},
+                                {"distance", vector_digest(pic.distance)}, {"exact", vector_digest(pic.exact)},
+                                {"row_clip", vector_digest(pic.row_clip)}, {"row_frame", vector_digest(pic.row_frame)},
+                                {"col_clip", vector_digest(pic.col_clip)}, {"col_frame", vector_digest(pic.col_frame)},
+                                {"clip_names", pic.clip_names}};
+    out["12 start_training paper"] = s.start_training({{"schedule", "300:+x,300:+z"}, {"mode", "paper"}, {"seed", 3},
+                                                       {"max_steps", 30}, {"learning_rate", 0.2}, {"epsilon", 0.3}});
+    out["13 train_chunk 1000"] = golden::with_long_arrays_hashed(s.train_chunk(1000));
+    out["14 q_hash"] = s.q_hash();
+    out["15 rollout 20:+x,20:+z seed 5"] = replay_golden(s.rollout("20:+x,20:+z", 5));
+    out["16 value_iteration"] = s.value_iteration();
+    out["17 rollout 3s:-z"] = replay_golden(s.rollout("3s:-z"));
+    s.steer_reset();
+    json steer = json::array();
+    for (double a : {0.0, 0.0, 1.5707963267948966, 1.5707963267948966, 3.0, -1.0})
+        steer.push_back(replay_golden(s.steer_step(a)));
+    out["18 steer_step x6"] = steer;
+    out["19 load_graph binary"] = s.load_graph(graph_to_binary(walker_graph()), "walker.bin");
+    out["20 motions_json after load_graph"] = s.motions_json();
+    golden::expect_matches_golden("session_walker", golden::without_varying_fields(out));
 }
