@@ -2,11 +2,11 @@
 
 #include <cmath>
 #include <cstdio>
-#include <cctype>
 #include <cstdlib>
 
 #include "mograph/error.hpp"
 #include "mograph/limits.hpp"
+#include "text_scan.hpp"
 
 namespace mograph {
 
@@ -20,24 +20,15 @@ bool same_angle(double a, double b) {
     return d < 1e-9 || std::fabs(d - kTwoPi) < 1e-9;
 }
 
-std::string trim(const std::string& s, size_t& lead) {
-    size_t b = 0, e = s.size();
-    while (b < e && (s[b] == ' ' || s[b] == '\t')) ++b;
-    while (e > b && (s[e - 1] == ' ' || s[e - 1] == '\t')) --e;
-    lead = b;
-    return s.substr(b, e - b);
+// Without the blanks around it (text_scan.hpp); `lead` gets how many were cut at the front.
+std::string trim(std::string_view s, size_t& lead) {
+    const std::string_view t = scan::trim(s);
+    lead = t.empty() ? s.size() : size_t(t.data() - s.data());
+    return std::string(t);
 }
 
-// Strict number: the whole token must be a finite decimal number.
-bool parse_number(const std::string& t, double& out) {
-    if (t.empty()) return false;
-    for (char c : t)
-        if (!(std::isdigit((unsigned char)c) || c == '.' || c == '-' || c == '+' || c == 'e' || c == 'E'))
-            return false;
-    char* end = nullptr;
-    out = std::strtod(t.c_str(), &end);
-    return end == t.c_str() + t.size() && std::isfinite(out);
-}
+// Strict number: the whole token is a finite number of text_scan.hpp's grammar.
+bool parse_number(const std::string& t, double& out) { return scan::parse_number(t, out) == scan::Number::Ok; }
 
 [[noreturn]] void fail(const std::string& text, size_t pos, int segment, const std::string& token,
                        const std::string& why) {
@@ -53,74 +44,99 @@ std::string brief(double v) {
 
 enum class Kind { Training, Replay };
 
-Schedule parse(const std::string& text, Kind kind) {
-    Schedule s;
-    size_t lead0;
-    if (trim(text, lead0).empty()) throw InputError("schedule is empty: expected e.g. \"2500:+x,2500:+z\"");
-    size_t start = 0;
-    int segment = 0;
-    bool have_unit = false;
-    SegmentUnit replay_unit = SegmentUnit::Steps;
-    double episodes = 0;  // running total, checked against limits().max_episodes
-    while (start <= text.size()) {
-        size_t comma = text.find(',', start);
-        if (comma == std::string::npos) comma = text.size();
-        ++segment;
-        if (segment > limits().max_schedule_segments)
-            fail(text, start, segment, "", "more than the limit of " + std::to_string(limits().max_schedule_segments) +
-                                               " segments (limits().max_schedule_segments)");
-        size_t lead;
-        std::string tok = trim(text.substr(start, comma - start), lead);
-        size_t pos = start + lead;
-        if (tok.empty()) fail(text, pos, segment, tok, "empty segment (two commas or a trailing comma?)");
-        size_t colon = tok.find(':');
-        if (colon == std::string::npos)
-            fail(text, pos, segment, tok, "expected COUNT:DIRECTION, e.g. 2500:+x");
-        size_t l1, l2;
-        std::string count = trim(tok.substr(0, colon), l1);
-        std::string dir = trim(tok.substr(colon + 1), l2);
-        ScheduleSegment seg;
-        bool seconds = !count.empty() && count.back() == 's';
-        if (seconds) count.pop_back();
-        double amount;
-        if (!parse_number(count, amount)) fail(text, pos, segment, tok, "'" + count + "' is not a number");
-        if (kind == Kind::Training) {
-            if (seconds) fail(text, pos, segment, tok, "training schedules count episodes, not seconds");
-            seg.unit = SegmentUnit::Episodes;
-        } else {
-            SegmentUnit u = seconds ? SegmentUnit::Seconds : SegmentUnit::Steps;
-            if (have_unit && u != replay_unit)
-                fail(text, pos, segment, tok, "mixes steps and seconds; use one unit for the whole schedule");
-            have_unit = true;
-            replay_unit = u;
-            seg.unit = u;
+// Reads "COUNT:DIRECTION,..." one segment at a time; every error names the character position,
+// the segment and its text.
+class ScheduleParser {
+public:
+    ScheduleParser(const std::string& text, Kind kind) : text_(text), kind_(kind) {}
+
+    Schedule parse() {
+        size_t lead0;
+        if (trim(text_, lead0).empty()) throw InputError("schedule is empty: expected e.g. \"2500:+x,2500:+z\"");
+        size_t start = 0;
+        while (start <= text_.size()) {
+            size_t comma = text_.find(',', start);
+            if (comma == std::string::npos) comma = text_.size();
+            ++segment_;
+            if (segment_ > limits().max_schedule_segments)
+                fail(text_, start, segment_, "", "more than the limit of " + std::to_string(limits().max_schedule_segments) +
+                                                     " segments (limits().max_schedule_segments)");
+            size_t lead;
+            tok_ = trim(std::string_view(text_).substr(start, comma - start), lead);
+            pos_ = start + lead;
+            s_.segments.push_back(segment());
+            start = comma + 1;
         }
+        return s_;
+    }
+
+private:
+    [[noreturn]] void fail_here(const std::string& why) const { fail(text_, pos_, segment_, tok_, why); }
+
+    SegmentUnit unit(bool seconds) {
+        if (kind_ == Kind::Training) {
+            if (seconds) fail_here("training schedules count episodes, not seconds");
+            return SegmentUnit::Episodes;
+        }
+        SegmentUnit u = seconds ? SegmentUnit::Seconds : SegmentUnit::Steps;
+        if (have_unit_ && u != replay_unit_) fail_here("mixes steps and seconds; use one unit for the whole schedule");
+        have_unit_ = true;
+        replay_unit_ = u;
+        return u;
+    }
+
+    void check_amount(const ScheduleSegment& seg, double amount, const std::string& count) const {
         if (!(amount > 0)) {
             const char* what = seg.unit == SegmentUnit::Episodes ? "episodes" : seg.unit == SegmentUnit::Steps ? "steps" : "seconds";
-            fail(text, pos, segment, tok, std::string("zero or negative ") + what + "; each segment needs a positive count");
+            fail_here(std::string("zero or negative ") + what + "; each segment needs a positive count");
         }
         // limits().max_schedule_count: far beyond any run; keeps sums and casts finite.
         if (amount > limits().max_schedule_count)
-            fail(text, pos, segment, tok, "count is more than the limit of " + brief(limits().max_schedule_count) +
-                                              " (limits().max_schedule_count)");
+            fail_here("count is more than the limit of " + brief(limits().max_schedule_count) + " (limits().max_schedule_count)");
         if (seg.unit != SegmentUnit::Seconds && amount != std::floor(amount))
-            fail(text, pos, segment, tok, "'" + count + "' must be a whole number");
+            fail_here("'" + count + "' must be a whole number");
+    }
+
+    ScheduleSegment segment() {
+        if (tok_.empty()) fail_here("empty segment (two commas or a trailing comma?)");
+        const size_t colon = tok_.find(':');
+        if (colon == std::string::npos) fail_here("expected COUNT:DIRECTION, e.g. 2500:+x");
+        size_t l1, l2;
+        std::string count = trim(std::string_view(tok_).substr(0, colon), l1);
+        const std::string dir = trim(std::string_view(tok_).substr(colon + 1), l2);
+        ScheduleSegment seg;
+        const bool seconds = !count.empty() && count.back() == 's';
+        if (seconds) count.pop_back();
+        double amount;
+        if (!parse_number(count, amount)) fail_here("'" + count + "' is not a number");
+        seg.unit = unit(seconds);
+        check_amount(seg, amount, count);
         seg.amount = amount;
         try {
             seg.angle = parse_direction(dir);
         } catch (const InputError& e) {
-            fail(text, pos + colon + 1, segment, tok, e.what());
+            fail(text_, pos_ + colon + 1, segment_, tok_, e.what());
         }
         seg.label = direction_label(seg.angle);
-        s.segments.push_back(seg);
-        episodes += seg.unit == SegmentUnit::Episodes ? amount : 0;
-        if (episodes > double(limits().max_episodes))
-            fail(text, pos, segment, tok, "the schedule has " + brief(episodes) + " episodes, more than the limit of " +
-                                              std::to_string(limits().max_episodes) + " (limits().max_episodes)");
-        start = comma + 1;
+        episodes_ += seg.unit == SegmentUnit::Episodes ? amount : 0;
+        if (episodes_ > double(limits().max_episodes))
+            fail_here("the schedule has " + brief(episodes_) + " episodes, more than the limit of " +
+                      std::to_string(limits().max_episodes) + " (limits().max_episodes)");
+        return seg;
     }
-    return s;
-}
+
+    const std::string& text_;
+    const Kind kind_;
+    Schedule s_;
+    int segment_ = 0;
+    std::string tok_;  // the segment being read, trimmed
+    size_t pos_ = 0;   // its position in text_
+    bool have_unit_ = false;
+    SegmentUnit replay_unit_ = SegmentUnit::Steps;
+    double episodes_ = 0;  // running total, checked against limits().max_episodes
+};
+
+Schedule parse(const std::string& text, Kind kind) { return ScheduleParser(text, kind).parse(); }
 
 }  // namespace
 
