@@ -13,6 +13,7 @@
 #include "mograph/error.hpp"
 #include "mograph/file_io.hpp"
 #include "mograph/limits.hpp"
+#include "text_scan.hpp"
 
 namespace mograph {
 namespace {
@@ -84,19 +85,8 @@ std::string num_str(double v) {
     return buf;
 }
 
-std::string upper(std::string_view s) {
-    std::string r(s);
-    for (char& c : r)
-        if (c >= 'a' && c <= 'z') c = char(c - 'a' + 'A');
-    return r;
-}
-
-std::string trim(std::string_view s) {
-    size_t a = 0, e = s.size();
-    while (a < e && (s[a] == ' ' || s[a] == '\0' || s[a] == '\t')) ++a;
-    while (e > a && (s[e - 1] == ' ' || s[e - 1] == '\0' || s[e - 1] == '\t')) --e;
-    return std::string(s.substr(a, e - a));
-}
+// Text of a parameter without its padding (blanks and NULs).
+std::string trim(std::string_view s) { return std::string(scan::trim(s, std::string_view(" \t\0", 3))); }
 
 // One parameter record: where its data is, its type (-1 char, 1 byte, 2 int16, 4 float) and
 // dimensions.
@@ -134,7 +124,7 @@ Parameters read_parameters(const Reader& r, size_t start) {
         int8_t id = r.i8(pos + 1, "parameter record");
         if (nl == 0 || id == 0) break;  // end of the section
         size_t len = size_t(nl < 0 ? -int(nl) : int(nl));  // negative length = locked
-        std::string name = upper(trim(r.chars(pos + 2, len, "parameter name")));
+        std::string name = scan::upper(trim(r.chars(pos + 2, len, "parameter name")));
         size_t q = pos + 2 + len;
         int16_t next = r.i16(q, "parameter record");
         if (id < 0) {
@@ -233,127 +223,169 @@ void fill_gaps(MarkerMotion& mm, const std::vector<uint8_t>& valid, bool fill) {
     }
 }
 
-}  // namespace
+// ---- the stages of parse_c3d ----------------------------------------------------------------
 
-MarkerMotion parse_c3d(std::string_view bytes, const std::string& name, const C3dOptions& opt) {
-    Reader r(bytes, name);
-    if (bytes.size() < kBlock)
-        r.fail(bytes.size(), "file is shorter than the 512-byte C3D header (" + std::to_string(bytes.size()) +
-                                 " bytes)");
+// Header block: the key byte, the parameter section (its block and processor type) and the
+// header's own copies of the point settings (words are 1-based: word w at byte 2(w-1)).
+struct Header {
+    size_t param_start = 0;  // byte of the parameter section's 4-byte header
+    double points = 0, analog = 0, scale = 0, data_block = 0, analog_per_frame = 0, rate = 0;
+    long first = 0, last = 0;
+};
+
+Header read_header(Reader& r) {
+    const size_t size = r.size();
+    if (size < kBlock)
+        r.fail(size, "file is shorter than the 512-byte C3D header (" + std::to_string(size) + " bytes)");
     const size_t pblock = r.u8(0, "header");
     if (r.u8(1, "header") != 0x50)
         r.fail(1, "not a C3D file (header byte 1 is " + std::to_string(r.u8(1, "header")) + ", expected 80)");
     if (pblock == 0) r.fail(0, "parameter section pointer is block 0 (blocks start at 1)");
-    const size_t pstart = (pblock - 1) * kBlock;
-    if (pstart + 4 > bytes.size())
-        r.fail(0, "parameter section pointer (block " + std::to_string(pblock) + ", byte " +
-                      std::to_string(pstart) + ") is past the end of the file (" + std::to_string(bytes.size()) +
-                      " bytes)");
-    const int proc = r.u8(pstart + 3, "parameter header");
+    Header h;
+    h.param_start = (pblock - 1) * kBlock;
+    if (h.param_start + 4 > size)
+        r.fail(0, "parameter section pointer (block " + std::to_string(pblock) + ", byte " + std::to_string(h.param_start) +
+                      ") is past the end of the file (" + std::to_string(size) + " bytes)");
+    const int proc = r.u8(h.param_start + 3, "parameter header");
     if (proc != 84 && proc != 85 && proc != 86)
-        r.fail(pstart + 3, "unknown processor type " + std::to_string(proc) +
-                               " (supported: 84 Intel, 85 DEC, 86 MIPS)");
+        r.fail(h.param_start + 3, "unknown processor type " + std::to_string(proc) + " (supported: 84 Intel, 85 DEC, 86 MIPS)");
     r.proc = Processor(proc);
+    h.points = r.u16(2, "header");
+    h.analog = r.u16(4, "header");
+    h.first = r.u16(6, "header");
+    h.last = r.u16(8, "header");
+    h.scale = r.f32(12, "header");
+    h.data_block = r.u16(16, "header");
+    h.analog_per_frame = r.u16(18, "header");
+    h.rate = r.f32(20, "header");
+    return h;
+}
 
-    // Header words (1-based word w at byte 2(w-1)).
-    const double h_points = r.u16(2, "header");
-    const double h_analog = r.u16(4, "header");
-    const long h_first = r.u16(6, "header"), h_last = r.u16(8, "header");
-    const double h_scale = r.f32(12, "header");
-    const double h_data = r.u16(16, "header");
-    const double h_analog_spf = r.u16(18, "header");
-    const double h_rate = r.f32(20, "header");
+// Where the 3D points are and how they are stored. Every value read from the file is
+// range-checked before it becomes an integer.
+struct PointLayout {
+    size_t used = 0;         // markers
+    double scale = 0;        // POINT:SCALE; < 0: float storage
+    bool is_float = false;
+    double rate = 0;
+    size_t data_start = 0;   // byte of the first frame
+    size_t frames = 0;
+    double analog = 0;       // analog words per 3D frame
+    uint64_t word = 2;       // bytes per stored value
+    uint64_t frame_words = 0;
+};
 
-    const Parameters P = read_parameters(r, pstart + 4);
-    auto scalar = [&](const char* g, const char* n, double fallback, size_t fallback_off, size_t& where,
-                      bool count) {
-        const Param* p = P.find(g, n);
-        if (!p || p->count == 0 || p->type == -1) { where = fallback_off; return fallback; }
-        where = p->data;
-        return count ? count_value(r, *p) : number(r, *p);
-    };
+// A numeric parameter's first value (a count reads unsigned), or the header's copy when the
+// parameter is absent; `where` gets the byte it came from, for errors.
+double setting(const Reader& r, const Parameters& P, const char* g, const char* n, double fallback, size_t fallback_off,
+               size_t& where, bool count) {
+    const Param* p = P.find(g, n);
+    if (!p || p->count == 0 || p->type == -1) {
+        where = fallback_off;
+        return fallback;
+    }
+    where = p->data;
+    return count ? count_value(r, *p) : number(r, *p);
+}
 
+void read_point_settings(const Reader& r, const Header& h, const Parameters& P, PointLayout& L) {
     size_t off = 0;
-    const double used_d = scalar("POINT", "USED", h_points, 2, off, true);
-    // Every value read from the file is range-checked before it becomes an integer.
-    if (!(used_d >= 1)) r.fail(off, "the file has no 3D points (POINT:USED = " + num_str(used_d) + ")");
-    if (used_d > limits().max_markers)
-        r.fail(off, "POINT:USED = " + num_str(used_d) + " markers is more than the limit of " +
+    const double used = setting(r, P, "POINT", "USED", h.points, 2, off, true);
+    if (!(used >= 1)) r.fail(off, "the file has no 3D points (POINT:USED = " + num_str(used) + ")");
+    if (used > limits().max_markers)
+        r.fail(off, "POINT:USED = " + num_str(used) + " markers is more than the limit of " +
                         std::to_string(limits().max_markers) + " (limits().max_markers)");
-    const size_t used = size_t(used_d);
+    L.used = size_t(used);
 
-    const double scale = scalar("POINT", "SCALE", h_scale, 12, off, false);
-    if (!std::isfinite(scale) || scale == 0) r.fail(off, "POINT:SCALE is zero or not a number");
-    const bool is_float = scale < 0;
+    L.scale = setting(r, P, "POINT", "SCALE", h.scale, 12, off, false);
+    if (!std::isfinite(L.scale) || L.scale == 0) r.fail(off, "POINT:SCALE is zero or not a number");
+    L.is_float = L.scale < 0;
+    L.word = L.is_float ? 4 : 2;
 
-    const double rate = scalar("POINT", "RATE", h_rate, 20, off, false);
-    if (!std::isfinite(rate) || rate <= 0) r.fail(off, "POINT:RATE must be a positive number, got " + num_str(rate));
+    L.rate = setting(r, P, "POINT", "RATE", h.rate, 20, off, false);
+    if (!std::isfinite(L.rate) || L.rate <= 0) r.fail(off, "POINT:RATE must be a positive number, got " + num_str(L.rate));
 
-    const double data_block = scalar("POINT", "DATA_START", h_data, 16, off, true);
+    const double data_block = setting(r, P, "POINT", "DATA_START", h.data_block, 16, off, true);
     if (!(data_block >= 1)) r.fail(off, "POINT:DATA_START is block " + num_str(data_block) + " (blocks start at 1)");
-    if (data_block > double(bytes.size() / kBlock + 1))
+    if (data_block > double(r.size() / kBlock + 1))
         r.fail(off, "POINT:DATA_START (block " + num_str(data_block) + ") is past the end of the file (" +
-                        std::to_string(bytes.size()) + " bytes)");
-    const size_t data_start = (size_t(data_block) - 1) * kBlock;
+                        std::to_string(r.size()) + " bytes)");
+    L.data_start = (size_t(data_block) - 1) * kBlock;
+}
 
-    // Frames: the header's first..last, or POINT:FRAMES when the header has none (or a float
-    // FRAMES larger than the 16-bit header can hold).
-    double frames_d = h_last >= h_first ? double(h_last - h_first + 1) : 0.0;
-    off = 6;
+// Frames: the header's first..last, or POINT:FRAMES when the header has none (or a float FRAMES
+// larger than the 16-bit header can hold).
+void read_frame_count(const Reader& r, const Header& h, const Parameters& P, PointLayout& L) {
+    double frames = h.last >= h.first ? double(h.last - h.first + 1) : 0.0;
+    size_t off = 6;
     if (const Param* p = P.find("POINT", "FRAMES"); p && p->count > 0 && p->type != -1) {
         double pf = count_value(r, *p);
-        if (frames_d == 0 || (p->type == 4 && pf > frames_d)) { frames_d = pf; off = p->data; }
+        if (frames == 0 || (p->type == 4 && pf > frames)) { frames = pf; off = p->data; }
     }
-    if (!std::isfinite(frames_d) || frames_d < 1) r.fail(off, "the file has no frames (last frame before first)");
-    if (frames_d > double(limits().max_frames))
-        r.fail(off, "frame count " + num_str(frames_d) + " is more than the limit of " +
+    if (!std::isfinite(frames) || frames < 1) r.fail(off, "the file has no frames (last frame before first)");
+    if (frames > double(limits().max_frames))
+        r.fail(off, "frame count " + num_str(frames) + " is more than the limit of " +
                         std::to_string(limits().max_frames) + " (limits().max_frames)");
-    const size_t frames = size_t(frames_d);
+    L.frames = size_t(frames);
+}
 
-    // Analog words per 3D frame: ANALOG:USED channels × samples per frame (ANALOG:RATE /
-    // POINT:RATE); the header's total when the ANALOG group is absent.
-    double analog = h_analog;
-    if (const Param* au = P.find("ANALOG", "USED"); au && au->count > 0 && au->type != -1) {
-        double channels = count_value(r, *au);
-        if (!(channels >= 0 && channels <= 65535))
-            r.fail(au->data, "ANALOG:USED = " + num_str(channels) + " is not a channel count");
-        double spf = h_analog_spf;
-        if (const Param* ar = P.find("ANALOG", "RATE"); ar && ar->count > 0 && ar->type != -1) {
-            double arate = number(r, *ar);
-            double ratio = arate / rate;
-            if (channels > 0 && (!std::isfinite(ratio) || ratio < 0.5 || ratio > 1e5 ||
-                                 std::fabs(ratio - std::round(ratio)) > 1e-3))
-                r.fail(ar->data, "ANALOG:RATE / POINT:RATE = " + num_str(ratio) +
-                                     " is not a whole number of samples per frame");
-            if (std::isfinite(ratio)) spf = std::round(ratio);
-        }
-        analog = channels > 0 ? channels * spf : 0.0;
+// Analog words per 3D frame: ANALOG:USED channels x samples per frame (ANALOG:RATE / POINT:RATE);
+// the header's total when the ANALOG group is absent.
+void read_analog_words(const Reader& r, const Header& h, const Parameters& P, PointLayout& L) {
+    L.analog = h.analog;
+    const Param* au = P.find("ANALOG", "USED");
+    if (!au || au->count == 0 || au->type == -1) return;
+    double channels = count_value(r, *au);
+    if (!(channels >= 0 && channels <= 65535))
+        r.fail(au->data, "ANALOG:USED = " + num_str(channels) + " is not a channel count");
+    double spf = h.analog_per_frame;
+    if (const Param* ar = P.find("ANALOG", "RATE"); ar && ar->count > 0 && ar->type != -1) {
+        double ratio = number(r, *ar) / L.rate;
+        if (channels > 0 && (!std::isfinite(ratio) || ratio < 0.5 || ratio > 1e5 || std::fabs(ratio - std::round(ratio)) > 1e-3))
+            r.fail(ar->data, "ANALOG:RATE / POINT:RATE = " + num_str(ratio) + " is not a whole number of samples per frame");
+        if (std::isfinite(ratio)) spf = std::round(ratio);
     }
+    L.analog = channels > 0 ? channels * spf : 0.0;
+}
 
-    // Size check before any allocation: (4 words per point + analog words) × frames.
-    const uint64_t word = is_float ? 4 : 2;
-    const uint64_t frame_words = 4 * uint64_t(used) + uint64_t(analog);
-    const uint64_t need = uint64_t(frames) * frame_words * word;
-    if (data_start > bytes.size() || need > bytes.size() - data_start)
-        r.fail(std::min(data_start, bytes.size()),
-               std::to_string(frames) + " frames × " + std::to_string(used) + " points" +
-                   (analog > 0 ? " + " + std::to_string(uint64_t(analog)) + " analog samples" : std::string()) +
-                   " (" + std::to_string(need) + " bytes from byte " + std::to_string(data_start) +
-                   ") run past the end of the file (" + std::to_string(bytes.size()) + " bytes)");
+// Size check before any allocation: (4 words per point + analog words) x frames.
+void check_data_size(const Reader& r, PointLayout& L) {
+    L.frame_words = 4 * uint64_t(L.used) + uint64_t(L.analog);
+    const uint64_t need = uint64_t(L.frames) * L.frame_words * L.word;
+    if (L.data_start > r.size() || need > r.size() - L.data_start)
+        r.fail(std::min(L.data_start, r.size()),
+               std::to_string(L.frames) + " frames × " + std::to_string(L.used) + " points" +
+                   (L.analog > 0 ? " + " + std::to_string(uint64_t(L.analog)) + " analog samples" : std::string()) + " (" +
+                   std::to_string(need) + " bytes from byte " + std::to_string(L.data_start) +
+                   ") run past the end of the file (" + std::to_string(r.size()) + " bytes)");
+}
 
-    // Units.
-    double unit = 0.001;
-    std::string unit_name = "mm";
-    if (const Param* pu = P.find("POINT", "UNITS")) {
-        std::vector<std::string> u = strings(r, *pu);
-        std::string s = u.empty() ? std::string() : upper(u[0]);
-        if (s.empty() || s == "MM") { unit = 0.001; unit_name = "mm"; }
-        else if (s == "CM") { unit = 0.01; unit_name = "cm"; }
-        else if (s == "M") { unit = 1.0; unit_name = "m"; }
-        else r.fail(pu->data, "POINT:UNITS '" + u[0] + "' is not mm, cm or m");
-    }
+PointLayout point_layout(const Reader& r, const Header& h, const Parameters& P) {
+    PointLayout L;
+    read_point_settings(r, h, P, L);
+    read_frame_count(r, h, P, L);
+    read_analog_words(r, h, P, L);
+    check_data_size(r, L);
+    return L;
+}
 
-    // Labels: LABELS, then LABELS2, LABELS3, ... (files with more than 255 points).
+// POINT:UNITS: metres per unit and its name ("mm" when absent).
+void read_units(const Reader& r, const Parameters& P, MarkerMotion& mm) {
+    mm.unit_scale = 0.001;
+    mm.unit = "mm";
+    const Param* pu = P.find("POINT", "UNITS");
+    if (!pu) return;
+    std::vector<std::string> u = strings(r, *pu);
+    std::string s = u.empty() ? std::string() : scan::upper(u[0]);
+    if (s.empty() || s == "MM") { mm.unit_scale = 0.001; mm.unit = "mm"; }
+    else if (s == "CM") { mm.unit_scale = 0.01; mm.unit = "cm"; }
+    else if (s == "M") { mm.unit_scale = 1.0; mm.unit = "m"; }
+    else r.fail(pu->data, "POINT:UNITS '" + u[0] + "' is not mm, cm or m");
+}
+
+// Labels: LABELS, then LABELS2, LABELS3, ... (files with more than 255 points); "P1", "P2", ...
+// when there are none.
+std::vector<std::string> read_labels(const Reader& r, const Parameters& P, size_t used) {
     std::vector<std::string> labels;
     size_t labels_off = 0;
     bool any_labels = false;
@@ -371,24 +403,21 @@ MarkerMotion parse_c3d(std::string_view bytes, const std::string& name, const C3
                                std::to_string(used));
     }
     labels.resize(used);
+    return labels;
+}
 
-    MarkerMotion mm;
-    mm.name = base_name(name);  // errors name the path as given; the motion, the file
-    mm.format = "c3d";
-    mm.labels = std::move(labels);
-    mm.fps = rate;
-    mm.unit_scale = unit;
-    mm.unit = unit_name;
+// The 3D samples in metres, Y up; `valid` marks the ones seen (residual >= 0, finite coordinates).
+void read_points(const Reader& r, const PointLayout& L, MarkerMotion& mm, std::vector<uint8_t>& valid) {
+    const size_t frames = L.frames, used = L.used;
     mm.position.assign(frames * used, Vec3::Zero());
     mm.filled.assign(frames * used, 0);
-    std::vector<uint8_t> valid(frames * used, 0);
-
-    const double s = is_float ? unit : scale * unit;
+    valid.assign(frames * used, 0);
+    const double s = L.is_float ? mm.unit_scale : L.scale * mm.unit_scale;
     for (size_t f = 0; f < frames; ++f) {
         for (size_t m = 0; m < used; ++m) {
-            const size_t o = data_start + size_t((uint64_t(f) * frame_words + 4 * m) * word);
+            const size_t o = L.data_start + size_t((uint64_t(f) * L.frame_words + 4 * m) * L.word);
             double x, y, z, res;
-            if (is_float) {
+            if (L.is_float) {
                 x = r.f32(o, "point data"); y = r.f32(o + 4, "point data"); z = r.f32(o + 8, "point data");
                 res = r.f32(o + 12, "point data");
             } else {
@@ -401,6 +430,23 @@ MarkerMotion parse_c3d(std::string_view bytes, const std::string& name, const C3
             mm.position[f * used + m] = Vec3(x * s, z * s, -y * s);  // Z up -> Y up
         }
     }
+}
+
+}  // namespace
+
+MarkerMotion parse_c3d(std::string_view bytes, const std::string& name, const C3dOptions& opt) {
+    Reader r(bytes, name);
+    const Header h = read_header(r);
+    const Parameters P = read_parameters(r, h.param_start + 4);
+    const PointLayout L = point_layout(r, h, P);
+    MarkerMotion mm;
+    mm.name = base_name(name);  // errors name the path as given; the motion, the file
+    mm.format = "c3d";
+    read_units(r, P, mm);
+    mm.labels = read_labels(r, P, L.used);
+    mm.fps = L.rate;
+    std::vector<uint8_t> valid;
+    read_points(r, L, mm, valid);
     fill_gaps(mm, valid, opt.fill_gaps);
     return mm;
 }
