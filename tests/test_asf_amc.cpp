@@ -11,6 +11,7 @@
 #include "mograph/asf_amc.hpp"
 #include "mograph/error.hpp"
 #include "mograph/kinematics.hpp"
+#include "mograph/limits.hpp"
 #include "test_support.hpp"
 
 using namespace mograph;
@@ -306,13 +307,14 @@ TEST(AsfAmc, TruncationsOfTheTinyAmcFail) {
 TEST(AsfAmc, LimitsGiveClearErrors) {
     // More bones than the cap.
     std::string many = ":bonedata\n";
-    for (int i = 0; i <= kMaxAsfBones; ++i)
+    const int max_bones = Limits{}.max_joints;
+    for (int i = 0; i <= max_bones; ++i)
         many += "begin\nname b" + std::to_string(i) + "\ndirection 1 0 0\nlength 1\nend\n";
     ParseError e = expect_parse_error([&] { parse_asf(many, "many.asf"); }, "many.asf");
     EXPECT_NE(e.reason.find("10000"), std::string::npos) << e.what();
-    EXPECT_EQ(e.line, 1 + 5L * kMaxAsfBones + 1);
+    EXPECT_EQ(e.line, 1 + 5L * max_bones + 1);
     // A line longer than 1 MiB.
-    std::string longline = ":version 1.10\n:name " + std::string(kMaxAsfAmcLineBytes + 1, 'x') + "\n";
+    std::string longline = ":version 1.10\n:name " + std::string(Limits{}.max_line_bytes + 1, 'x') + "\n";
     e = expect_parse_error([&] { parse_asf(longline, "long.asf"); }, "long.asf");
     EXPECT_EQ(e.line, 2);
     // Bad options are InputError, not a crash.

@@ -54,13 +54,9 @@ struct AmcOptions {
     double unit_scale = 0;    // metres per ASF length unit; 0 = CMU convention: (1/length_unit) inches -> metres
 };
 
-// Limits on input size, each reported with a clear ParseError.
-constexpr int kMaxAsfBones = 10000;
-constexpr long kMaxAmcFrames = 10000000;
-constexpr size_t kMaxAsfAmcLineBytes = 1u << 20;
-constexpr size_t kMaxAmcValues = size_t(1) << 25;  // frames x joints stored (about 1 GiB of rotations)
-
-// Throw ParseError(name, line, reason) on any malformed input.
+// Throw ParseError(name, line, reason) on any malformed input. Sizes are bounded by limits()
+// (limits.hpp: max_joints for bones, max_frames, max_poses, max_line_bytes), each reported with a
+// clear ParseError.
 AsfSkeleton parse_asf(std::string_view text, const std::string& name = "<memory>");
 Motion parse_amc(std::string_view text, const AsfSkeleton& asf, const std::string& name = "<memory>",
                  const AmcOptions& = {});

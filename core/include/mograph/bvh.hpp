@@ -22,11 +22,7 @@ struct BvhOptions {
     bool drop_tpose = false;  // drop frame 0 (the cgspeed conversions prepend a T-pose)
 };
 
-// Limits that keep a hostile header from asking for unbounded memory.
-constexpr int kBvhMaxFrames = 10'000'000;
-constexpr int kBvhMaxJoints = 10'000;
-constexpr long long kBvhMaxSamples = 50'000'000;  // frames x joints
-
+// Sizes are bounded by limits() (limits.hpp: max_joints, max_frames, max_poses, max_line_bytes).
 Motion parse_bvh(std::string_view text, const std::string& name = "<memory>", const BvhOptions& = {});
 Motion load_bvh(const std::string& path, const BvhOptions& = {});  // read_file + parse_bvh
 

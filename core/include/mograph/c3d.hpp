@@ -24,8 +24,8 @@
 //   Every filled sample has MarkerMotion::filled = 1; every run is one MarkerGap.
 //   With fill_gaps = false the missing samples are NaN, `gaps` still lists the runs and
 //   `filled` stays 0.
-// - Limits: at most 10000 markers and 10 million frames; the data size is checked against the
-//   file before anything is allocated.
+// - Limits: limits().max_markers and max_frames (limits.hpp); the data size is checked against
+//   the file before anything is allocated.
 // Every problem is a ParseError(name, 0, byte offset, reason).
 #pragma once
 #include "mograph/motion.hpp"
@@ -37,9 +37,6 @@ namespace mograph {
 struct C3dOptions {
     bool fill_gaps = true;
 };
-
-constexpr int kC3dMaxMarkers = 10000;
-constexpr long kC3dMaxFrames = 10000000;
 
 // bytes: the whole file. Returns metres, Y up.
 MarkerMotion parse_c3d(std::string_view bytes, const std::string& name = "<memory>", const C3dOptions& = {});

@@ -6,9 +6,6 @@
 
 namespace mograph {
 
-// Default largest input file any loader accepts (bytes); the live value is limits().max_file_bytes.
-constexpr uint64_t kMaxInputFileBytes = 512ull << 20;
-
 // Whole file as bytes. Throws ParseError(path, "cannot open ...") / "file is larger than ...".
 // Without max_bytes the limit is limits().max_file_bytes.
 std::string read_file(const std::string& path);

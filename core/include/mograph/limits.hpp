@@ -14,7 +14,7 @@ struct Limits {
     int max_joints = 10'000;                        // BVH joints, ASF bones
     int max_markers = 10'000;                       // C3D POINT:USED
     int64_t max_poses = 50'000'000;                 // frames x joints of one motion (BVH, AMC)
-    size_t max_line_bytes = 1u << 20;               // one line of an ASF / AMC file
+    size_t max_line_bytes = 1u << 20;               // one line of a BVH / ASF / AMC file
     uint32_t max_string_bytes = 1u << 20;           // one string in a binary graph file
     int64_t max_graph_nodes = 1ll << 28;            // nodes of a graph file or a policy
     int64_t max_graph_edges = 1ll << 28;            // edges of a graph file or a policy
