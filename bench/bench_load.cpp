@@ -1,7 +1,7 @@
 // Loader benchmark (plain program; prints figures and ratios, asserts nothing): how close the text
 // loaders run to input/output speed. For each group of real files it times, best of N runs,
-//   floor: reading the same bytes from disk (read_file, from the page cache) plus one memchr pass
-//          counting the lines - the least any loader has to do;
+//   floor: reading the same bytes from disk (read(2) into one reused buffer, from the page cache)
+//          plus one memchr pass counting the lines - the least any loader has to do;
 //   load:  read_file + parse (what load_asf_amc / load_bvh do),
 // and prints load / floor, the parse rate in MB/s and the page faults of one load (a loader that
 // grows its arrays frame by frame faults on every reallocation).
@@ -12,8 +12,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fcntl.h>
 #include <string>
+#include <string_view>
 #include <sys/resource.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <vector>
 
 #include "mograph/asf_amc.hpp"
@@ -42,7 +46,7 @@ double time_of(F&& f) {
 }
 
 // Lines of the bytes, by memchr: the cheapest full pass over the text.
-size_t count_lines(const std::string& s) {
+size_t count_lines(std::string_view s) {
     size_t n = 0;
     const char* p = s.data();
     const char* e = p + s.size();
@@ -58,9 +62,26 @@ struct Group {
 
 volatile size_t g_sink = 0;  // keeps the work from being optimised away
 
+// The bytes of `path` into buf (grown, never shrunk); the size read.
+size_t read_raw(const std::string& path, std::vector<char>& buf) {
+    const int fd = ::open(path.c_str(), O_RDONLY);
+    if (fd < 0) return 0;
+    struct stat st {};
+    if (::fstat(fd, &st) == 0 && size_t(st.st_size) + 1 > buf.size()) buf.resize(size_t(st.st_size) + 1);
+    size_t n = 0;
+    ssize_t got;
+    while (n < buf.size() && (got = ::read(fd, buf.data() + n, buf.size() - n)) > 0) n += size_t(got);
+    ::close(fd);
+    return n;
+}
+
 void floor_pass(const Group& g) {
+    static std::vector<char> buf;
     size_t lines = 0;
-    for (const std::string& p : g.paths) lines += count_lines(read_file(p));
+    for (const std::string& p : g.paths) {
+        const size_t n = read_raw(p, buf);
+        lines += count_lines(std::string_view(buf.data(), n));
+    }
     g_sink = g_sink + lines;
 }
 

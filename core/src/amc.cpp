@@ -72,6 +72,7 @@ private:
     void reserve_frames();
     void keyword_line();
     void frame_number_line();
+    int reader_index(std::string_view head);
     void bone_line();
     void check_frame_complete() const;
     void store_reader(const DofReader& rd, size_t base, Vec3& root_pos);
@@ -92,6 +93,8 @@ private:
     long frame_number_ = 0, frame_line_ = 0;
     std::vector<double> values_;  // every reader's values, at its first_value
     std::vector<char> seen_;      // per reader: its line came in this frame
+    std::vector<int> follower_;   // per reader (and the frame number line, last): the reader after it
+    int previous_ = 0;            // reader of the previous line (readers_.size(): the number line)
 };
 
 // ---- the skeleton, from the ASF --------------------------------------------------------------
@@ -195,6 +198,7 @@ void AmcParser::build_skeleton() {
     for (DofReader& rd : readers_) rd.first_value = n, n += rd.what.size();
     values_.assign(n, 0.0);
     seen_.assign(readers_.size(), 0);
+    follower_.assign(readers_.size() + 1, -1);
 }
 
 // Room for every frame before the first, so no frame reallocates. The bound is the fewest of:
@@ -235,19 +239,32 @@ void AmcParser::frame_number_line() {
     if (m_.frames() >= limits().max_frames)
         r_.fail("more than " + std::to_string(limits().max_frames) + " frames (the limit, limits().max_frames)");
     in_frames_ = true;
+    previous_ = int(readers_.size());  // the frame number line
     frame_number_ = n;
     frame_line_ = r_.line();
+}
+
+// The reader of the bone named `head`. Files list the bones in the same order every frame, so
+// the reader that followed the previous line's last time is tried before the name lookup.
+int AmcParser::reader_index(std::string_view head) {
+    int& guess = follower_[size_t(previous_)];
+    int k = 0;
+    if (guess >= 0 && readers_[size_t(guess)].name == head) {
+        k = guess;
+    } else if (head != "root") {
+        auto it = reader_of_.find(head);
+        if (it == reader_of_.end()) r_.fail("bone " + scan::shown(head) + " is not in the ASF skeleton");
+        k = it->second;
+    }
+    guess = k;
+    previous_ = k;
+    return k;
 }
 
 void AmcParser::bone_line() {
     const std::string_view head = r_.tok[0];
     if (!in_frames_) r_.fail("expected a frame number before bone values, got " + scan::shown(head));
-    int k = 0;
-    if (head != "root") {
-        auto it = reader_of_.find(head);
-        if (it == reader_of_.end()) r_.fail("bone " + scan::shown(head) + " is not in the ASF skeleton");
-        k = it->second;
-    }
+    const int k = reader_index(head);
     if (seen_[size_t(k)]) r_.fail("bone " + scan::shown(head) + " appears twice in frame " + std::to_string(frame_number_));
     const DofReader& rd = readers_[size_t(k)];
     const size_t n = rd.what.size();

@@ -1,5 +1,6 @@
 #include "mograph/file_io.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -14,28 +15,41 @@ namespace mograph {
 
 std::string read_file(const std::string& path) { return read_file(path, limits().max_file_bytes); }
 
+// Reads straight into the string, sized from fstat when the file is a regular one (one
+// allocation, no copy); files without a size (pipes, /proc) grow by doubling.
 std::string read_file(const std::string& path, uint64_t max_bytes) {
     FILE* f = std::fopen(path.c_str(), "rb");
     if (!f) throw ParseError(path, 0, std::string("cannot open file: ") + std::strerror(errno));
     struct stat st {};
-    if (fstat(fileno(f), &st) == 0 && S_ISDIR(st.st_mode)) {
+    const bool has_stat = fstat(fileno(f), &st) == 0;
+    if (has_stat && S_ISDIR(st.st_mode)) {
         std::fclose(f);
         throw ParseError(path, 0, "is a folder, not a file");
     }
-    std::string data;
-    char buf[1 << 16];
-    size_t n;
-    while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) {
-        if (data.size() + n > max_bytes) {
-            std::fclose(f);
-            throw ParseError(path, 0, "file is larger than the limit of " + std::to_string(max_bytes) +
-                                      " bytes (limits().max_file_bytes)");
+    auto too_large = [&] {
+        std::fclose(f);
+        return ParseError(path, 0, "file is larger than the limit of " + std::to_string(max_bytes) +
+                                       " bytes (limits().max_file_bytes)");
+    };
+    // One byte past the limit shows a file over it.
+    const uint64_t cap = max_bytes == UINT64_MAX ? max_bytes : max_bytes + 1;
+    const uint64_t stat_size = has_stat && S_ISREG(st.st_mode) ? uint64_t(st.st_size) + 1 : uint64_t(1) << 16;
+    std::string data(size_t(std::min(stat_size, cap)), '\0');
+    size_t n = 0;
+    for (;;) {
+        if (n == data.size()) {
+            if (n >= cap) throw too_large();
+            data.resize(size_t(std::min<uint64_t>(uint64_t(n) * 2, cap)));
         }
-        data.append(buf, n);
+        const size_t got = std::fread(&data[n], 1, data.size() - n, f);
+        n += got;
+        if (got == 0) break;
     }
+    if (n > max_bytes) throw too_large();
     bool err = std::ferror(f);
     std::fclose(f);
     if (err) throw ParseError(path, 0, "read error");
+    data.resize(n);
     return data;
 }
 

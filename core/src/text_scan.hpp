@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstring>
 #include <limits>
 #include <string>
 #include <string_view>
@@ -152,17 +153,15 @@ public:
     bool next(std::string_view& line) {
         const size_t n = text_.size();
         if (pos_ >= n) return false;
-        size_t e = pos_;
         const char* s = text_.data();
-        while (e < n && s[e] != '\n' && s[e] != '\r') ++e;
+        const size_t e = std::min(next_of('\n', next_lf_), next_of('\r', next_cr_));
         ++number_;
         if (e - pos_ > limits().max_line_bytes)
             throw ParseError(file_, number_, "line is longer than the limit of " +
                                                  std::to_string(limits().max_line_bytes) +
                                                  " bytes (limits().max_line_bytes)");
         line = text_.substr(pos_, e - pos_);
-        if (e < n) e += (s[e] == '\r' && e + 1 < n && s[e + 1] == '\n') ? 2 : 1;
-        pos_ = e;
+        pos_ = e < n ? e + ((s[e] == '\r' && e + 1 < n && s[e + 1] == '\n') ? 2 : 1) : e;
         return true;
     }
     long number() const { return number_ > 0 ? number_ : 1; }  // of the line last returned
@@ -177,10 +176,22 @@ public:
     }
 
 private:
+    // The first c at or after pos_ (or the end), by memchr; `next` caches it, so each '\n' and
+    // '\r' is searched for once whatever the line endings.
+    size_t next_of(char c, size_t& next) {
+        if (next == kUnknown || next < pos_) {
+            const void* p = std::memchr(text_.data() + pos_, c, text_.size() - pos_);
+            next = p ? size_t(static_cast<const char*>(p) - text_.data()) : text_.size();
+        }
+        return next;
+    }
+    static constexpr size_t kUnknown = size_t(-1);
+
     std::string_view text_;
     const std::string& file_;
     size_t pos_ = 0;
     long number_ = 0;
+    size_t next_lf_ = kUnknown, next_cr_ = kUnknown;
 };
 
 // The non-blank lines of a text as words, '#' starting a comment to the end of the line (ASF,
