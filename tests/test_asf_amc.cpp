@@ -12,6 +12,7 @@
 #include "mograph/error.hpp"
 #include "mograph/kinematics.hpp"
 #include "mograph/limits.hpp"
+#include "number_tokens.hpp"
 #include "test_support.hpp"
 
 using namespace mograph;
@@ -508,4 +509,61 @@ TEST(AsfAmc, Cmu16TurnsAgreeWithTravel) {
         EXPECT_LT(turn_rot * deg, t.hi);
         EXPECT_NEAR(turn_rot * deg, turn_travel * deg, 30);
     }
+}
+
+// ---- the number grammar (text_scan.hpp), a byte order mark -----------------------------------
+
+namespace {
+// The tiny skeleton with its root position's x (line 15) replaced by `x`.
+std::string tiny_asf_with_root_x(const std::string& x) { return replace(tiny_asf(), "position 0 0 0", "position " + x + " 0 0"); }
+// The tiny motion with frame 1's root TX (line 5) replaced by `x`.
+std::string tiny_amc_with_root_x(const std::string& x) { return replace(tiny_amc(), "root 0 0 0 0 0 0", "root " + x + " 0 0 0 0 0"); }
+std::vector<std::string> all_accepted() {
+    std::vector<std::string> ok = test::accepted_numbers();
+    for (const std::string& t : test::signed_numbers()) ok.push_back(t);
+    return ok;
+}
+}  // namespace
+
+TEST(AsfAmc, NumberGrammar) {
+    const AsfSkeleton s = parse_asf(tiny_asf(), "tiny.asf");
+    AmcOptions metres;
+    metres.unit_scale = 1;
+    for (const std::string& t : all_accepted()) {
+        SCOPED_TRACE(t);
+        EXPECT_EQ(parse_asf(tiny_asf_with_root_x(t), "tiny.asf").root_position.x(), test::strtod_value(t));
+        EXPECT_EQ(parse_amc(tiny_amc_with_root_x(t), s, "tiny.amc", metres).root_position[0].x(), test::strtod_value(t));
+    }
+    // Hexadecimal ("0x10") was read by strtod before text_scan.hpp; now it is not a number either.
+    for (const std::string& t : test::not_numbers()) {
+        SCOPED_TRACE(t);
+        ParseError e = expect_parse_error([&] { parse_asf(tiny_asf_with_root_x(t), "tiny.asf"); }, "tiny.asf");
+        EXPECT_EQ(std::string(e.what()), "tiny.asf:15: root position: expected a number, got '" + t + "'");
+        e = expect_parse_error([&] { parse_amc(tiny_amc_with_root_x(t), s, "tiny.amc"); }, "tiny.amc");
+        EXPECT_EQ(std::string(e.what()), "tiny.amc:5: bone 'root': expected a number, got '" + t + "'");
+    }
+    for (const std::string& t : test::non_finite_numbers()) {
+        SCOPED_TRACE(t);
+        ParseError e = expect_parse_error([&] { parse_asf(tiny_asf_with_root_x(t), "tiny.asf"); }, "tiny.asf");
+        EXPECT_EQ(std::string(e.what()), "tiny.asf:15: root position: expected a finite number, got '" + t + "'");
+        e = expect_parse_error([&] { parse_amc(tiny_amc_with_root_x(t), s, "tiny.amc"); }, "tiny.amc");
+        EXPECT_EQ(std::string(e.what()), "tiny.amc:5: bone 'root': expected a finite number, got '" + t + "'");
+    }
+    // Limits may be infinite (tiny.asf has "(-inf inf)"), never NaN.
+    EXPECT_NO_THROW(parse_asf(replace(tiny_asf(), "(-180.0 180.0)", "(-Infinity 1e999)"), "tiny.asf"));
+    ParseError e = expect_parse_error([&] { parse_asf(replace(tiny_asf(), "(-180.0 180.0)", "(nan 1)"), "tiny.asf"); }, "tiny.asf");
+    EXPECT_EQ(std::string(e.what()), "tiny.asf:32: a limit: expected a finite number, got 'nan'");
+}
+
+// A UTF-8 byte order mark at the start is skipped, as BVH always did (before text_scan.hpp an
+// ASF or AMC file with one was refused at line 1).
+TEST(AsfAmc, ByteOrderMarkIsSkipped) {
+    const AsfSkeleton plain = parse_asf(tiny_asf(), "tiny.asf");
+    const AsfSkeleton bom = parse_asf("\xEF\xBB\xBF" + tiny_asf(), "tiny.asf");
+    ASSERT_EQ(bom.bones.size(), plain.bones.size());
+    for (size_t b = 0; b < bom.bones.size(); ++b) EXPECT_EQ(bom.bones[b].name, plain.bones[b].name);
+    const Motion a = parse_amc(tiny_amc(), plain, "tiny.amc"), b = parse_amc("\xEF\xBB\xBF" + tiny_amc(), plain, "tiny.amc");
+    ASSERT_EQ(a.frames(), b.frames());
+    EXPECT_EQ(a.root_position, b.root_position);
+    for (size_t i = 0; i < a.rotation.size(); ++i) EXPECT_EQ(a.rotation[i].coeffs(), b.rotation[i].coeffs());
 }

@@ -13,6 +13,7 @@
 #include "mograph/error.hpp"
 #include "mograph/kinematics.hpp"
 #include "mograph/limits.hpp"
+#include "number_tokens.hpp"
 #include "test_support.hpp"
 
 using namespace mograph;
@@ -630,4 +631,64 @@ TEST(BvhOrders, ThreeChannelRoots) {
     expect_near(fr[1], {1, 1, 0}, 1e-12, "a turn about y leaves the vertical bone");
     expect_same_fk(r, parse_bvh(write_bvh(r), "rot2.bvh", opt), 1e-9);
     expect_same_fk(p, parse_bvh(write_bvh(p), "pos2.bvh", opt), 1e-9);
+}
+
+// ---- the number grammar and the line limit (text_scan.hpp) ----------------------------------------
+
+namespace {
+// A one-joint file whose only free value is the root's X position, on line 14.
+std::string one_value_bvh(const std::string& x) {
+    return "HIERARCHY\nROOT r\n{\n  OFFSET 0 0 0\n  CHANNELS 3 Xposition Yposition Zposition\n  End Site\n  {\n"
+           "    OFFSET 0 1 0\n  }\n}\nMOTION\nFrames: 1\nFrame Time: 0.5\n" + x + " 0 0\n";
+}
+Motion parse_in_metres(const std::string& bytes, const std::string& name) {
+    BvhOptions opt;
+    opt.unit_scale = 1;
+    return parse_bvh(bytes, name, opt);
+}
+}  // namespace
+
+TEST(BvhText, NumberGrammar) {
+    std::vector<std::string> ok = test::accepted_numbers();
+    for (const std::string& t : test::signed_numbers()) ok.push_back(t);
+    for (const std::string& t : ok) {
+        SCOPED_TRACE(t);
+        const double want = test::strtod_value(t);
+        if (std::fabs(want) > 1e9) {  // read as a number, then refused by the position range
+            EXPECT_NE(expect_parse_error(parse_in_metres, one_value_bvh(t), "n.bvh").find("out of range"), std::string::npos);
+            continue;
+        }
+        const Motion m = parse_in_metres(one_value_bvh(t), "n.bvh");
+        EXPECT_EQ(m.root_position[0].x(), want);  // the same double as strtod's (OFFSET 0 + x)
+    }
+    for (const std::string& t : test::not_numbers())
+        EXPECT_NE(expect_parse_error(parse_in_metres, one_value_bvh(t), "n.bvh")
+                      .find("n.bvh:14: frame 1, value 1: expected a number, got '" + t + "'"),
+                  std::string::npos);
+    for (const std::string& t : test::non_finite_numbers())
+        EXPECT_NE(expect_parse_error(parse_in_metres, one_value_bvh(t), "n.bvh")
+                      .find("n.bvh:14: frame 1, value 1: expected a finite number, got '" + t + "'"),
+                  std::string::npos);
+    // OFFSET and Frame Time read the same grammar.
+    EXPECT_NE(expect_parse_error(parse_in_metres, std::regex_replace(one_value_bvh("1"), std::regex("OFFSET 0 1 0"), "OFFSET 0 0x1 0"), "n.bvh")
+                  .find("n.bvh:8: OFFSET: expected a number, got '0x1'"),
+              std::string::npos);
+    EXPECT_EQ(parse_in_metres(std::regex_replace(one_value_bvh("1"), std::regex("0\\.5"), "+.5e0"), "n.bvh").fps, 2.0);
+}
+
+// BVH lines obey limits().max_line_bytes like ASF and AMC lines (before text_scan.hpp they had no
+// limit); the error names the line and the limit.
+TEST(BvhText, LineLengthLimit) {
+    const std::string text = one_value_bvh("1.25");
+    size_t longest = 0;  // "  CHANNELS 3 Xposition Yposition Zposition", line 5
+    for (size_t b = 0, e; b < text.size(); b = e + 1) longest = std::max(longest, (e = text.find('\n', b)) - b);
+    ASSERT_EQ(longest, std::string("  CHANNELS 3 Xposition Yposition Zposition").size());
+    LimitsOverride o;
+    limits().max_line_bytes = longest;
+    EXPECT_EQ(parse_in_metres(text, "n.bvh").root_position[0].x(), 1.25);
+    limits().max_line_bytes = longest - 1;
+    EXPECT_NE(expect_parse_error(parse_in_metres, text, "n.bvh")
+                  .find("n.bvh:5: line is longer than the limit of " + std::to_string(longest - 1) +
+                        " bytes (limits().max_line_bytes)"),
+              std::string::npos);
 }

@@ -119,3 +119,19 @@ TEST(Schedule, BadInputNamesPositionAndToken) {
         EXPECT_NE(m.find("exp1, exp2-1, exp2-2"), std::string::npos) << m;
     }
 }
+
+// Counts and angles read the loaders' one number grammar (text_scan.hpp); blanks around a segment
+// and around COUNT and DIRECTION are spaces and tabs, and (since text_scan.hpp) \v and \f.
+TEST(Schedule, NumberGrammarAndBlanks) {
+    EXPECT_EQ(parse_replay_schedule("1e3:+x").total(), 1000);
+    EXPECT_EQ(parse_replay_schedule("+5:+x,5.:+z").total(), 10);
+    EXPECT_EQ(parse_replay_schedule(".5s:+x").segments[0].amount, 0.5);
+    EXPECT_EQ(parse_replay_schedule(std::string(" \t10\v:\f+x\t")).text(), "10:+x");
+    EXPECT_EQ(parse_replay_schedule("10:1.5e1deg").segments[0].label, "15deg");
+    for (const char* bad : {"0x10:+x", "inf:+x", "nan:+x", "1e999:+x", "+-5:+x", "5e:+x", "1.2.3:+x"}) {
+        SCOPED_TRACE(bad);
+        EXPECT_NE(error_of(bad, true).find("is not a number"), std::string::npos) << error_of(bad, true);
+    }
+    EXPECT_NE(error_of("10:0x1rad", true).find("'0x1rad' is not an angle in radians"), std::string::npos);
+    EXPECT_NE(error_of("10:infdeg", true).find("'infdeg' is not an angle in degrees"), std::string::npos);
+}
