@@ -225,21 +225,20 @@ Skeleton walker_skeleton() {
     return sk;
 }
 
-}  // namespace
-
-Motion make_walker(const WalkerOptions& o) {
+void check_options(const WalkerOptions& o) {
     auto positive = [](double v) { return std::isfinite(v) && v > 0; };
     if (!positive(o.seconds)) throw InputError("walker: seconds must be a positive number");
     if (!positive(o.fps)) throw InputError("walker: fps must be a positive number");
     if (!positive(o.speed) || o.speed > 3.0) throw InputError("walker: speed must be in (0, 3] m/s");
     if (!std::isfinite(o.figure8_width) || o.figure8_width < 2.0)
         throw InputError("walker: figure8_width must be at least 2 m");
-    const double frames_d = std::round(o.seconds * o.fps) + 1.0;
-    if (frames_d > 2e7) throw InputError("walker: seconds * fps is too large (more than 20 million frames)");
+}
 
+// The gait of these options: the defaults, jittered by the seed (which also picks where on the
+// path the walk starts), strides scaled to the speed.
+Gait gait_of(const WalkerOptions& o, const Figure8& path, double& start) {
     Gait g;
-    const Figure8 path(0.5 * o.figure8_width);
-    double start = 0.0;
+    start = 0.0;
     if (o.seed) {
         Rng rng(*o.seed);
         auto jitter = [&](double& v, double rel) { v *= 1.0 + rel * (2.0 * rng.uniform() - 1.0); };
@@ -252,6 +251,82 @@ Motion make_walker(const WalkerOptions& o) {
     }
     // Slower walks take shorter strides (stride roughly proportional to speed^0.5 around 1.3 m/s).
     g.stride *= std::sqrt(o.speed / 1.3);
+    return g;
+}
+
+// The walker's joints by role.
+struct Body {
+    int spine, chest, neck, head;
+    struct Limb { int arm, forearm, hand, upleg, leg, foot, toe; } limb[2];  // [0] left, [1] right
+
+    explicit Body(const Skeleton& sk)
+        : spine(sk.find("Spine")), chest(sk.find("Chest")), neck(sk.find("Neck")), head(sk.find("Head")) {
+        for (int k = 0; k < 2; ++k) {
+            const std::string pre = k == 0 ? "Left" : "Right";
+            limb[k] = {sk.find(pre + "Arm"), sk.find(pre + "ForeArm"), sk.find(pre + "Hand"), sk.find(pre + "UpLeg"),
+                       sk.find(pre + "Leg"), sk.find(pre + "Foot"), sk.find(pre + "Toe")};
+        }
+    }
+};
+
+// Frame f's pose: pelvis, torso, then each side's arm swing and leg IK.
+void pose_frame(Motion& m, int f, const Body& b, const Figure8& path, const Gait& g, const WalkerBuilder& walker,
+                double start, double speed) {
+    const double s = start + speed * (f / m.fps);
+    const double cyc = (s - start) / g.stride;  // gait cycles; left mid-stance at integers
+    Vec3 p;
+    double psi;
+    path.at(s, p, psi);
+    const Vec3 left(det::cos(psi), 0.0, -det::sin(psi));
+
+    // Pelvis: high at mid-stance (twice a cycle), shifted and rolled toward the stance foot,
+    // rotated so the hip of the swinging leg leads (left heel strike at cycle 0.7).
+    const double c1 = det::cos(kTwoPi * cyc);
+    const double height = g.hip_height + g.bob * det::cos(2.0 * kTwoPi * cyc);
+    const double yaw = -g.pelvis_yaw * det::cos(kTwoPi * (cyc - 0.7));
+    const double roll = g.roll * c1;
+    m.root_position[f] = p + left * (g.sway * c1) + Vec3(0, height, 0);
+    const Quat root = rot_y(psi + yaw) * rot_x(g.tilt) * rot_z(roll);
+    m.rot(f, 0) = root;
+
+    // Torso counter-rotates (shoulders against the pelvis); the head keeps looking ahead.
+    m.rot(f, b.spine) = rot_y(-0.5 * yaw) * rot_x(-0.06) * rot_z(-0.5 * roll);
+    m.rot(f, b.chest) = rot_y(-0.9 * yaw) * rot_z(-0.5 * roll);
+    m.rot(f, b.neck) = rot_y(0.2 * yaw) * rot_x(0.02);
+    m.rot(f, b.head) = rot_y(0.2 * yaw) * rot_x(-0.04);
+
+    for (int side : {+1, -1}) {
+        const Body::Limb& L = b.limb[side > 0 ? 0 : 1];
+        // Arm forward when the opposite leg is forward (its heel strike: left arm at 0.2).
+        const double ph = kTwoPi * (cyc - (side > 0 ? 0.2 : 0.7));
+        const double swing = g.arm_swing * det::cos(ph);
+        m.rot(f, L.arm) = rot_x(-swing) * rot_z(side * g.arm_abduction);
+        m.rot(f, L.forearm) = rot_x(-(g.elbow + g.elbow_swing * (0.5 + 0.5 * det::cos(ph))));
+        m.rot(f, L.hand) = rot_x(-0.1);
+
+        // Legs: place the foot, then two-bone IK from the hip.
+        const FootPose fp = walker.foot(side, s);
+        const Vec3 hip = m.root_position[f] + root * Vec3(side * kHipOffset.x(), kHipOffset.y(), 0);
+        const Vec3 pole(det::sin(fp.heading), 0.0, det::cos(fp.heading));
+        Quat thigh, shin;
+        leg_ik(hip, fp.ankle, pole, thigh, shin);
+        m.rot(f, L.upleg) = (root.conjugate() * thigh).normalized();
+        m.rot(f, L.leg) = (thigh.conjugate() * shin).normalized();
+        m.rot(f, L.foot) = (shin.conjugate() * fp.world).normalized();
+        m.rot(f, L.toe) = rot_x(-fp.toe);
+    }
+}
+
+}  // namespace
+
+Motion make_walker(const WalkerOptions& o) {
+    check_options(o);
+    const double frames_d = std::round(o.seconds * o.fps) + 1.0;
+    if (frames_d > 2e7) throw InputError("walker: seconds * fps is too large (more than 20 million frames)");
+
+    const Figure8 path(0.5 * o.figure8_width);
+    double start = 0.0;
+    const Gait g = gait_of(o, path, start);
 
     Motion m;
     m.name = "walker";
@@ -265,62 +340,9 @@ Motion make_walker(const WalkerOptions& o) {
     m.root_position.resize(F);
     m.rotation.assign(size_t(F) * J, Quat::Identity());
 
-    const Skeleton& sk = m.skeleton;
-    const int spine = sk.find("Spine"), chest = sk.find("Chest"), neck = sk.find("Neck"), head = sk.find("Head");
+    const Body body(m.skeleton);
     const WalkerBuilder walker(path, g, start);
-    struct Limb { int arm, forearm, hand, upleg, leg, foot, toe; };
-    Limb limb[2];
-    for (int k = 0; k < 2; ++k) {
-        const std::string pre = k == 0 ? "Left" : "Right";
-        limb[k] = {sk.find(pre + "Arm"), sk.find(pre + "ForeArm"), sk.find(pre + "Hand"), sk.find(pre + "UpLeg"),
-                   sk.find(pre + "Leg"), sk.find(pre + "Foot"), sk.find(pre + "Toe")};
-    }
-
-    for (int f = 0; f < F; ++f) {
-        const double s = start + o.speed * (f / o.fps);
-        const double cyc = (s - start) / g.stride;  // gait cycles; left mid-stance at integers
-        Vec3 p;
-        double psi;
-        path.at(s, p, psi);
-        const Vec3 left(det::cos(psi), 0.0, -det::sin(psi));
-
-        // Pelvis: high at mid-stance (twice a cycle), shifted and rolled toward the stance foot,
-        // rotated so the hip of the swinging leg leads (left heel strike at cycle 0.7).
-        const double c1 = det::cos(kTwoPi * cyc);
-        const double height = g.hip_height + g.bob * det::cos(2.0 * kTwoPi * cyc);
-        const double yaw = -g.pelvis_yaw * det::cos(kTwoPi * (cyc - 0.7));
-        const double roll = g.roll * c1;
-        m.root_position[f] = p + left * (g.sway * c1) + Vec3(0, height, 0);
-        const Quat root = rot_y(psi + yaw) * rot_x(g.tilt) * rot_z(roll);
-        m.rot(f, 0) = root;
-
-        // Torso counter-rotates (shoulders against the pelvis); the head keeps looking ahead.
-        m.rot(f, spine) = rot_y(-0.5 * yaw) * rot_x(-0.06) * rot_z(-0.5 * roll);
-        m.rot(f, chest) = rot_y(-0.9 * yaw) * rot_z(-0.5 * roll);
-        m.rot(f, neck) = rot_y(0.2 * yaw) * rot_x(0.02);
-        m.rot(f, head) = rot_y(0.2 * yaw) * rot_x(-0.04);
-
-        for (int side : {+1, -1}) {
-            const Limb& L = limb[side > 0 ? 0 : 1];
-            // Arm forward when the opposite leg is forward (its heel strike: left arm at 0.2).
-            const double ph = kTwoPi * (cyc - (side > 0 ? 0.2 : 0.7));
-            const double swing = g.arm_swing * det::cos(ph);
-            m.rot(f, L.arm) = rot_x(-swing) * rot_z(side * g.arm_abduction);
-            m.rot(f, L.forearm) = rot_x(-(g.elbow + g.elbow_swing * (0.5 + 0.5 * det::cos(ph))));
-            m.rot(f, L.hand) = rot_x(-0.1);
-
-            // Legs: place the foot, then two-bone IK from the hip.
-            const FootPose fp = walker.foot(side, s);
-            const Vec3 hip = m.root_position[f] + root * Vec3(side * kHipOffset.x(), kHipOffset.y(), 0);
-            const Vec3 pole(det::sin(fp.heading), 0.0, det::cos(fp.heading));
-            Quat thigh, shin;
-            leg_ik(hip, fp.ankle, pole, thigh, shin);
-            m.rot(f, L.upleg) = (root.conjugate() * thigh).normalized();
-            m.rot(f, L.leg) = (thigh.conjugate() * shin).normalized();
-            m.rot(f, L.foot) = (shin.conjugate() * fp.world).normalized();
-            m.rot(f, L.toe) = rot_x(-fp.toe);
-        }
-    }
+    for (int f = 0; f < F; ++f) pose_frame(m, f, body, path, g, walker, start, o.speed);
     return m;
 }
 
