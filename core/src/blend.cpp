@@ -19,25 +19,57 @@ void transform_frame(Motion& m, int f, const PlanarTransform& t) {
     m.rot(f, 0) = t.apply(m.rot(f, 0));
 }
 
+namespace {
+
+void check_frames(const Motion& m, int first, int k) {
+    if (first < 0 || first + k > m.frames())
+        throw InputError("blend_transition: frames " + std::to_string(first) + ".." + std::to_string(first + k - 1) +
+                         " are outside '" + m.name + "' (" + std::to_string(m.frames()) + " frames)");
+}
+
+Vec3 translation_of(const Motion& m, int f, int j) {
+    return m.translation.empty() ? Vec3::Zero() : m.translation[size_t(f) * m.joints() + j];
+}
+
+// Frame p of the transition: a's frame fa weighted alpha(p, k), b's frame fb (aligned) the rest.
+void blend_frame(Motion& out, int p, int k, const Motion& a, int fa, const Motion& b, int fb,
+                 const PlanarTransform& align_b) {
+    const int J = a.joints();
+    const double w = alpha(p, k);  // weight of a
+    const Vec3 rb = align_b.apply(b.root_position[fb]);
+    const Quat qb = align_b.apply(b.rot(fb, 0));
+    if (w == 1.0) {
+        out.root_position[p] = a.root_position[fa];
+        for (int j = 0; j < J; ++j) out.rot(p, j) = a.rot(fa, j);
+    } else if (w == 0.0) {
+        out.root_position[p] = rb;
+        out.rot(p, 0) = qb;
+        for (int j = 1; j < J; ++j) out.rot(p, j) = b.rot(fb, j);
+    } else {
+        out.root_position[p] = w * a.root_position[fa] + (1 - w) * rb;
+        out.rot(p, 0) = slerp(a.rot(fa, 0), qb, 1 - w);
+        for (int j = 1; j < J; ++j) out.rot(p, j) = slerp(a.rot(fa, j), b.rot(fb, j), 1 - w);
+    }
+    if (!out.translation.empty())
+        for (int j = 0; j < J; ++j)
+            out.translation[size_t(p) * J + j] =
+                w == 1.0 ? translation_of(a, fa, j)
+                : w == 0.0 ? translation_of(b, fb, j)
+                           : Vec3(w * translation_of(a, fa, j) + (1 - w) * translation_of(b, fb, j));
+}
+
+}  // namespace
+
 Motion blend_transition(const Motion& a, int a_first, const Motion& b, int b_first, int k,
                         const PlanarTransform& align_b) {
     if (k < 1) throw InputError("blend_transition: transition length must be at least 1 frame");
     if (a.joints() != b.joints())
         throw InputError("blend_transition: '" + a.name + "' has " + std::to_string(a.joints()) +
                          " joints but '" + b.name + "' has " + std::to_string(b.joints()));
-    if (a_first < 0 || a_first + k > a.frames())
-        throw InputError("blend_transition: frames " + std::to_string(a_first) + ".." +
-                         std::to_string(a_first + k - 1) + " are outside '" + a.name + "' (" +
-                         std::to_string(a.frames()) + " frames)");
-    if (b_first < 0 || b_first + k > b.frames())
-        throw InputError("blend_transition: frames " + std::to_string(b_first) + ".." +
-                         std::to_string(b_first + k - 1) + " are outside '" + b.name + "' (" +
-                         std::to_string(b.frames()) + " frames)");
+    check_frames(a, a_first, k);
+    check_frames(b, b_first, k);
     const int J = a.joints();
     const bool translated = !a.translation.empty() || !b.translation.empty();
-    auto translation = [](const Motion& m, int f, int j) -> Vec3 {
-        return m.translation.empty() ? Vec3::Zero() : m.translation[size_t(f) * m.joints() + j];
-    };
 
     Motion out;
     out.name = a.name + " -> " + b.name;
@@ -49,31 +81,7 @@ Motion blend_transition(const Motion& a, int a_first, const Motion& b, int b_fir
     out.root_position.resize(k);
     out.rotation.resize(size_t(k) * J);
     if (translated) out.translation.resize(size_t(k) * J);
-
-    for (int p = 0; p < k; ++p) {
-        const int fa = a_first + p, fb = b_first + p;
-        const double w = alpha(p, k);  // weight of a
-        const Vec3 rb = align_b.apply(b.root_position[fb]);
-        const Quat qb = align_b.apply(b.rot(fb, 0));
-        if (w == 1.0) {
-            out.root_position[p] = a.root_position[fa];
-            for (int j = 0; j < J; ++j) out.rot(p, j) = a.rot(fa, j);
-        } else if (w == 0.0) {
-            out.root_position[p] = rb;
-            out.rot(p, 0) = qb;
-            for (int j = 1; j < J; ++j) out.rot(p, j) = b.rot(fb, j);
-        } else {
-            out.root_position[p] = w * a.root_position[fa] + (1 - w) * rb;
-            out.rot(p, 0) = slerp(a.rot(fa, 0), qb, 1 - w);
-            for (int j = 1; j < J; ++j) out.rot(p, j) = slerp(a.rot(fa, j), b.rot(fb, j), 1 - w);
-        }
-        if (translated)
-            for (int j = 0; j < J; ++j)
-                out.translation[size_t(p) * J + j] =
-                    w == 1.0 ? translation(a, fa, j)
-                    : w == 0.0 ? translation(b, fb, j)
-                               : Vec3(w * translation(a, fa, j) + (1 - w) * translation(b, fb, j));
-    }
+    for (int p = 0; p < k; ++p) blend_frame(out, p, k, a, a_first + p, b, b_first + p, align_b);
     return out;
 }
 

@@ -23,6 +23,42 @@ int find_marker(const MarkerMotion& m, const std::string& base) {
     return -1;
 }
 
+namespace {
+
+// Which markers make the root (the four pelvis markers present, else every marker seen at least
+// once, else all), and which give the left-right axis.
+struct RootMarkers {
+    std::vector<int> centre, left, right;
+
+    explicit RootMarkers(const MarkerMotion& mm) {
+        const int F = mm.frames(), M = mm.markers();
+        const int lf = find_marker(mm, "LFWT"), rf = find_marker(mm, "RFWT");
+        const int lb = find_marker(mm, "LBWT"), rb = find_marker(mm, "RBWT");
+        for (int k : {lf, rf, lb, rb})
+            if (k >= 0) centre.push_back(k);
+        for (int k : {lf, lb})
+            if (k >= 0) left.push_back(k);
+        for (int k : {rf, rb})
+            if (k >= 0) right.push_back(k);
+        if (!centre.empty()) return;
+        for (int k = 0; k < M; ++k) {
+            bool seen = mm.filled.empty();
+            for (int f = 0; f < F && !seen; ++f) seen = !mm.filled[size_t(f) * M + k];
+            if (seen) centre.push_back(k);
+        }
+        if (centre.empty())
+            for (int k = 0; k < M; ++k) centre.push_back(k);
+    }
+};
+
+Vec3 mean_of(const MarkerMotion& mm, int f, const std::vector<int>& ks) {
+    Vec3 s = Vec3::Zero();
+    for (int k : ks) s += mm.at(f, k);
+    return Vec3(s / double(ks.size()));
+}
+
+}  // namespace
+
 Motion markers_to_motion(const MarkerMotion& mm) {
     const int F = mm.frames(), M = mm.markers();
     if (F == 0 || M == 0) throw InputError("markers_to_motion: '" + mm.name + "' has no frames or no markers");
@@ -42,40 +78,16 @@ Motion markers_to_motion(const MarkerMotion& mm) {
         out.skeleton.joints.push_back({mm.labels[k], 0, Vec3::Zero(),
                                        {Channel::Xposition, Channel::Yposition, Channel::Zposition}, false});
     const int J = M + 1;
-
-    // Which markers make the root, and which give the left-right axis.
-    const int lf = find_marker(mm, "LFWT"), rf = find_marker(mm, "RFWT");
-    const int lb = find_marker(mm, "LBWT"), rb = find_marker(mm, "RBWT");
-    std::vector<int> centre, left, right;
-    for (int k : {lf, rf, lb, rb})
-        if (k >= 0) centre.push_back(k);
-    for (int k : {lf, lb})
-        if (k >= 0) left.push_back(k);
-    for (int k : {rf, rb})
-        if (k >= 0) right.push_back(k);
-    if (centre.empty()) {
-        for (int k = 0; k < M; ++k) {
-            bool seen = mm.filled.empty();
-            for (int f = 0; f < F && !seen; ++f) seen = !mm.filled[size_t(f) * M + k];
-            if (seen) centre.push_back(k);
-        }
-        if (centre.empty())
-            for (int k = 0; k < M; ++k) centre.push_back(k);
-    }
-    auto mean = [&](int f, const std::vector<int>& ks) {
-        Vec3 s = Vec3::Zero();
-        for (int k : ks) s += mm.at(f, k);
-        return Vec3(s / double(ks.size()));
-    };
+    const RootMarkers rm(mm);
 
     out.root_position.resize(F);
     out.rotation.assign(size_t(F) * J, Quat::Identity());
     out.translation.assign(size_t(F) * J, Vec3::Zero());
     double yaw = 0;
     for (int f = 0; f < F; ++f) {
-        const Vec3 root = mean(f, centre);
-        if (!left.empty() && !right.empty()) {
-            Vec3 lr = mean(f, left) - mean(f, right);
+        const Vec3 root = mean_of(mm, f, rm.centre);
+        if (!rm.left.empty() && !rm.right.empty()) {
+            Vec3 lr = mean_of(mm, f, rm.left) - mean_of(mm, f, rm.right);
             Vec3 fwd = lr.cross(Vec3::UnitY());  // horizontal by construction
             if (fwd.norm() > 1e-9) yaw = det::atan2(fwd.x(), fwd.z());
         }

@@ -7,74 +7,101 @@
 
 namespace mograph {
 
-std::vector<int> strongly_connected_components(int n, const std::vector<std::pair<int, int>>& edges,
-                                               int* count) {
-    if (n < 0) throw InputError("strongly_connected_components: negative node count");
-    // Compressed adjacency (CSR): start[v]..start[v+1] index into `target`.
-    std::vector<int> start(size_t(n) + 1, 0), target(edges.size());
+namespace {
+
+// Compressed adjacency (CSR): start[v]..start[v+1] index into `target`.
+struct Adjacency {
+    std::vector<int> start, target;
+};
+
+Adjacency adjacency(int n, const std::vector<std::pair<int, int>>& edges) {
+    Adjacency a;
+    a.start.assign(size_t(n) + 1, 0);
+    a.target.resize(edges.size());
     for (size_t e = 0; e < edges.size(); ++e) {
         auto [u, v] = edges[e];
         if (u < 0 || u >= n || v < 0 || v >= n)
             throw InputError("strongly_connected_components: edge " + std::to_string(e) + " (" +
                              std::to_string(u) + " -> " + std::to_string(v) + ") has a node outside 0.." +
                              std::to_string(n - 1));
-        ++start[u + 1];
+        ++a.start[u + 1];
     }
-    for (int v = 0; v < n; ++v) start[v + 1] += start[v];
-    {
-        std::vector<int> fill(start.begin(), start.end() - 1);
-        for (auto [u, v] : edges) target[fill[u]++] = v;
+    for (int v = 0; v < n; ++v) a.start[v + 1] += a.start[v];
+    std::vector<int> fill(a.start.begin(), a.start.end() - 1);
+    for (auto [u, v] : edges) a.target[fill[u]++] = v;
+    return a;
+}
+
+// Tarjan with an explicit call stack: each frame is (node, next edge slot to look at).
+class Tarjan {
+public:
+    Tarjan(const Adjacency& g, int n) : g_(g), index_(n, kUnvisited), low_(n, 0), comp_(n, -1), on_stack_(n, 0) {}
+
+    std::vector<int> run(int n, int* count) {
+        for (int root = 0; root < n; ++root)
+            if (index_[root] == kUnvisited) walk_from(root);
+        if (count) *count = components_;
+        return std::move(comp_);
     }
 
-    // Tarjan with an explicit call stack: each frame is (node, next edge slot to look at).
-    const int kUnvisited = -1;
-    std::vector<int> index(n, kUnvisited), low(n, 0), comp(n, -1);
-    std::vector<char> on_stack(n, 0);
-    std::vector<int> stack;                      // Tarjan's node stack
-    std::vector<std::pair<int, int>> calls;      // DFS stack
-    int next_index = 0, components = 0;
+private:
+    static constexpr int kUnvisited = -1;
 
-    for (int root = 0; root < n; ++root) {
-        if (index[root] != kUnvisited) continue;
-        calls.push_back({root, start[root]});
-        index[root] = low[root] = next_index++;
-        stack.push_back(root);
-        on_stack[root] = 1;
-        while (!calls.empty()) {
-            auto& [v, slot] = calls.back();
-            if (slot < start[v + 1]) {
-                int w = target[slot++];
-                if (index[w] == kUnvisited) {  // "recurse" into w
-                    index[w] = low[w] = next_index++;
-                    stack.push_back(w);
-                    on_stack[w] = 1;
-                    calls.push_back({w, start[w]});
-                } else if (on_stack[w]) {
-                    low[v] = std::min(low[v], index[w]);
-                }
-                continue;
-            }
-            // All of v's edges done: v roots a component if nothing below reached higher.
-            const int done = v;
-            if (low[done] == index[done]) {
-                int w;
-                do {
-                    w = stack.back();
-                    stack.pop_back();
-                    on_stack[w] = 0;
-                    comp[w] = components;
-                } while (w != done);
-                ++components;
-            }
-            calls.pop_back();
-            if (!calls.empty()) {  // "return" to the parent: propagate low
-                int parent = calls.back().first;
-                low[parent] = std::min(low[parent], low[done]);
-            }
+    void enter(int v) {
+        index_[v] = low_[v] = next_index_++;
+        stack_.push_back(v);
+        on_stack_[v] = 1;
+        calls_.push_back({v, g_.start[v]});
+    }
+
+    // All of v's edges done: v roots a component if nothing below reached higher.
+    void leave(int done) {
+        if (low_[done] == index_[done]) {
+            int w;
+            do {
+                w = stack_.back();
+                stack_.pop_back();
+                on_stack_[w] = 0;
+                comp_[w] = components_;
+            } while (w != done);
+            ++components_;
+        }
+        calls_.pop_back();
+        if (!calls_.empty()) {  // "return" to the parent: propagate low
+            int parent = calls_.back().first;
+            low_[parent] = std::min(low_[parent], low_[done]);
         }
     }
-    if (count) *count = components;
-    return comp;
+
+    void walk_from(int root) {
+        enter(root);
+        while (!calls_.empty()) {
+            auto& [v, slot] = calls_.back();
+            if (slot >= g_.start[v + 1]) {
+                leave(v);
+                continue;
+            }
+            int w = g_.target[slot++];
+            if (index_[w] == kUnvisited) enter(w);  // "recurse" into w
+            else if (on_stack_[w]) low_[v] = std::min(low_[v], index_[w]);
+        }
+    }
+
+    const Adjacency& g_;
+    std::vector<int> index_, low_, comp_;
+    std::vector<char> on_stack_;
+    std::vector<int> stack_;                  // Tarjan's node stack
+    std::vector<std::pair<int, int>> calls_;  // DFS stack
+    int next_index_ = 0, components_ = 0;
+};
+
+}  // namespace
+
+std::vector<int> strongly_connected_components(int n, const std::vector<std::pair<int, int>>& edges,
+                                               int* count) {
+    if (n < 0) throw InputError("strongly_connected_components: negative node count");
+    const Adjacency g = adjacency(n, edges);
+    return Tarjan(g, n).run(n, count);
 }
 
 void keep_largest_component(MotionGraph& g) {
