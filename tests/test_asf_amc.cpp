@@ -535,20 +535,16 @@ TEST(AsfAmc, NumberGrammar) {
         EXPECT_EQ(parse_amc(tiny_amc_with_root_x(t), s, "tiny.amc", metres).root_position[0].x(), test::strtod_value(t));
     }
     // Hexadecimal ("0x10") was read by strtod before text_scan.hpp; now it is not a number either.
-    for (const std::string& t : test::not_numbers()) {
-        SCOPED_TRACE(t);
-        ParseError e = expect_parse_error([&] { parse_asf(tiny_asf_with_root_x(t), "tiny.asf"); }, "tiny.asf");
-        EXPECT_EQ(std::string(e.what()), "tiny.asf:15: root position: expected a number, got '" + t + "'");
-        e = expect_parse_error([&] { parse_amc(tiny_amc_with_root_x(t), s, "tiny.amc"); }, "tiny.amc");
-        EXPECT_EQ(std::string(e.what()), "tiny.amc:5: bone 'root': expected a number, got '" + t + "'");
-    }
-    for (const std::string& t : test::non_finite_numbers()) {
-        SCOPED_TRACE(t);
-        ParseError e = expect_parse_error([&] { parse_asf(tiny_asf_with_root_x(t), "tiny.asf"); }, "tiny.asf");
-        EXPECT_EQ(std::string(e.what()), "tiny.asf:15: root position: expected a finite number, got '" + t + "'");
-        e = expect_parse_error([&] { parse_amc(tiny_amc_with_root_x(t), s, "tiny.amc"); }, "tiny.amc");
-        EXPECT_EQ(std::string(e.what()), "tiny.amc:5: bone 'root': expected a finite number, got '" + t + "'");
-    }
+    const std::pair<std::vector<std::string>, std::string> refused[] = {
+        {test::not_numbers(), "expected a number"}, {test::non_finite_numbers(), "expected a finite number"}};
+    for (const auto& [tokens, expected] : refused)
+        for (const std::string& t : tokens) {
+            SCOPED_TRACE(t);
+            ParseError e = expect_parse_error([&] { parse_asf(tiny_asf_with_root_x(t), "tiny.asf"); }, "tiny.asf");
+            EXPECT_EQ(std::string(e.what()), "tiny.asf:15: root position: " + expected + ", got '" + t + "'");
+            e = expect_parse_error([&] { parse_amc(tiny_amc_with_root_x(t), s, "tiny.amc"); }, "tiny.amc");
+            EXPECT_EQ(std::string(e.what()), "tiny.amc:5: bone 'root': " + expected + ", got '" + t + "'");
+        }
     // Limits may be infinite (tiny.asf has "(-inf inf)"), never NaN.
     EXPECT_NO_THROW(parse_asf(replace(tiny_asf(), "(-180.0 180.0)", "(-Infinity 1e999)"), "tiny.asf"));
     ParseError e = expect_parse_error([&] { parse_asf(replace(tiny_asf(), "(-180.0 180.0)", "(nan 1)"), "tiny.asf"); }, "tiny.asf");

@@ -661,14 +661,13 @@ TEST(BvhText, NumberGrammar) {
         const Motion m = parse_in_metres(one_value_bvh(t), "n.bvh");
         EXPECT_EQ(m.root_position[0].x(), want);  // the same double as strtod's (OFFSET 0 + x)
     }
-    for (const std::string& t : test::not_numbers())
-        EXPECT_NE(expect_parse_error(parse_in_metres, one_value_bvh(t), "n.bvh")
-                      .find("n.bvh:14: frame 1, value 1: expected a number, got '" + t + "'"),
-                  std::string::npos);
-    for (const std::string& t : test::non_finite_numbers())
-        EXPECT_NE(expect_parse_error(parse_in_metres, one_value_bvh(t), "n.bvh")
-                      .find("n.bvh:14: frame 1, value 1: expected a finite number, got '" + t + "'"),
-                  std::string::npos);
+    const std::pair<std::vector<std::string>, std::string> refused[] = {
+        {test::not_numbers(), "expected a number"}, {test::non_finite_numbers(), "expected a finite number"}};
+    for (const auto& [tokens, expected] : refused)
+        for (const std::string& t : tokens)
+            EXPECT_NE(expect_parse_error(parse_in_metres, one_value_bvh(t), "n.bvh")
+                          .find("n.bvh:14: frame 1, value 1: " + expected + ", got '" + t + "'"),
+                      std::string::npos);
     // OFFSET and Frame Time read the same grammar.
     EXPECT_NE(expect_parse_error(parse_in_metres, std::regex_replace(one_value_bvh("1"), std::regex("OFFSET 0 1 0"), "OFFSET 0 0x1 0"), "n.bvh")
                   .find("n.bvh:8: OFFSET: expected a number, got '0x1'"),
