@@ -9,6 +9,7 @@
 #include "mograph/synthetic.hpp"
 #include "mograph/rollout.hpp"
 #include "mograph/session.hpp"
+#include "mograph/viewer_frames.hpp"
 #include "mograph/error.hpp"
 #include "mograph/motion_graph.hpp"
 #include "mograph/policy.hpp"
@@ -238,7 +239,7 @@ std::vector<StoredFile> build_graph_files(const std::vector<DatasetInput>& datas
         throw InputError("no motion graph: " + (report.message.empty() ? std::string("no transitions survived") : report.message));
 
     std::vector<StoredFile> files;
-    for (size_t i = 0; i < g.clips.size(); ++i)  // what the 3D view plays (session.hpp's layout)
+    for (size_t i = 0; i < g.clips.size(); ++i)  // what the 3D view plays (viewer_frames.hpp)
         files.push_back({"clip" + std::to_string(i) + ".mgvf", encode_viewer_frames(g.clips[i])});
     files.push_back({"graph", graph_to_binary(g)});
     // The distance-grid picture (Fig.1 colours) through the same glue the browser uses.

@@ -48,7 +48,7 @@ std::string train_policy_file(const std::string& graph_bytes, const nlohmann::js
 std::shared_ptr<const MotionGraph> load_graph_file(const std::string& graph_bytes);
 
 // Greedy rollout of a stored policy under a replay schedule ("50:+x,50:+z"). JSON unless
-// `frames`, then the viewer-frame binary (session.hpp encode_viewer_frames).
+// `frames`, then the viewer-frame binary (viewer_frames.hpp).
 std::string rollout_policy(const MotionGraph& graph, const std::string& policy_bytes,
                            const std::string& schedule, uint64_t seed, bool frames);
 

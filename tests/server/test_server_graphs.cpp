@@ -5,7 +5,7 @@
 #include "mograph/bvh.hpp"
 #include "mograph/graph_io.hpp"
 #include "mograph/policy.hpp"
-#include "mograph/session.hpp"
+#include "mograph/viewer_frames.hpp"
 #include "mograph/synthetic.hpp"
 #include "pipeline.hpp"
 
