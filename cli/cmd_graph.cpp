@@ -103,20 +103,14 @@ void run_grid_image(const InputArgs& in, const GraphArgs& ga, const std::string&
     std::vector<Motion> clips = in.load();
     std::vector<PointClouds> clouds;
     for (auto& m : clips) clouds.push_back(motion_points(m.fps == ga.params.fps ? m : resample(m, ga.params.fps)));
-    MotionGraph probe;
-    probe.params = ga.params;
-    TransitionOptions opt;
-    opt.window = probe.window_frames();
-    opt.ratio = ga.params.ratio;
-    opt.threshold = ga.params.threshold;
-    opt.min_gap = ga.params.min_clip_gap_frames;
+    const TransitionOptions opt = transition_options(ga.params);
     ProgressBar bar;
     GridImage img = render_grid_image(clouds, opt, size, std::ref(bar));
     bar.done();
     const std::string png = encode_png(img);
     write_file_atomic(out, png);
-    std::printf("grid of %d clip(s), window %d frames: %zu local minima (green), %zu selected (red), %d entries per pixel\n",
-                int(clouds.size()), opt.window, img.search.local_minima.size(), img.search.selected.size(), img.block);
+    std::printf("grid of %d clip(s), window %d frames: %d local minima (green), %d selected (red), %d entries per pixel\n",
+                int(clouds.size()), opt.window, img.local_minima, img.selected, img.block);
     std::printf("wrote %s (%d x %d pixels, %zu bytes)\n", out.c_str(), img.width, img.height, png.size());
 }
 

@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "mograph/error.hpp"
+#include "mograph/grid_image.hpp"
 #include "mograph/hash.hpp"
 #include "mograph/motion_graph.hpp"
 #include "pipeline.hpp"
@@ -105,6 +106,7 @@ json App::health() const {
             {"workers", jobs_.workers()},
             {"builds_started", uint64_t(graph_builds_ + policy_trains_)},
             {"graph_builds", uint64_t(graph_builds_)},
+            {"grid_passes", grid_passes()},  // the core's count in this process: one per graph build
             {"policy_trains", uint64_t(policy_trains_)},
             {"jobs", {{"queued", jobs_.queued()}, {"started", jobs_.started()},
                       {"succeeded", jobs_.succeeded()}, {"failed", jobs_.failed()}}},
@@ -174,7 +176,7 @@ void App::post_graph(const httplib::Request& req, httplib::Response& res) {
                 json s = json::parse(files[i].bytes);
                 s["id"] = id;
                 std::string base = "/api/graphs/" + id;
-                s["urls"] = {{"summary", base}, {"grid", base + "/grid.png"}, {"motion", base + "/motion?clip=0"},
+                s["urls"] = {{"summary", base}, {"grid", base + "/grid.png"}, {"grid_distances", base + "/grid.f32"}, {"motion", base + "/motion?clip=0"},
                              {"graph", base + "/graph"}, {"policies", base + "/policies"}};
                 files[i].bytes = s.dump();
             }
@@ -245,6 +247,8 @@ void App::get_graph(const httplib::Request& req, httplib::Response& res, const s
     std::string name, type;
     if (part == "grid.png") {
         name = id + ".png", type = "image/png";
+    } else if (part == "grid.f32") {  // per-pixel block minima of the picture, little-endian float32
+        name = id + ".grid.f32", type = "application/octet-stream";
     } else if (part == "graph") {  // the whole graph, clips included (graph_io binary)
         name = id + ".graph", type = "application/octet-stream";
     } else {  // motion
@@ -257,8 +261,6 @@ void App::get_graph(const httplib::Request& req, httplib::Response& res, const s
     }
     if (not_modified(req, res, etag)) return;
     auto bytes = store_.read("graphs", name);
-    if (!bytes && part == "grid.png" && !kHasGridImage)
-        throw NotFound("this server build cannot draw distance-grid images yet");
     if (!bytes) throw NotFound("graph " + id + " has no " + part);
     res.status = 200;
     res.set_content(std::move(*bytes), type.c_str());
@@ -349,9 +351,11 @@ void App::install(httplib::Server& srv) {
     srv.Post("/api/motions", guarded([this](const httplib::Request& q, httplib::Response& r) { post_motion(q, r); }));
     srv.Post("/api/graphs", guarded([this](const httplib::Request& q, httplib::Response& r) { post_graph(q, r); }));
     srv.Get("/api/graphs/" + hex, guarded([this](const httplib::Request& q, httplib::Response& r) { get_graph(q, r, ""); }));
-    for (std::string part : {"grid.png", "motion", "graph"}) {
-        std::string pattern = "/api/graphs/" + hex + "/" + (part == "grid.png" ? std::string("grid\\.png") : part);
-        srv.Get(pattern, guarded([this, part](const httplib::Request& q, httplib::Response& r) { get_graph(q, r, part); }));
+    const std::pair<std::string, std::string> parts[] = {
+        {"grid.png", "grid\\.png"}, {"grid.f32", "grid\\.f32"}, {"motion", "motion"}, {"graph", "graph"}};
+    for (const auto& p : parts) {
+        const std::string part = p.first;
+        srv.Get("/api/graphs/" + hex + "/" + p.second, guarded([this, part](const httplib::Request& q, httplib::Response& r) { get_graph(q, r, part); }));
     }
     srv.Post("/api/graphs/" + hex + "/policies", guarded([this](const httplib::Request& q, httplib::Response& r) { post_policy(q, r); }));
     srv.Get("/api/policies/" + hex, guarded([this](const httplib::Request& q, httplib::Response& r) { get_policy(q, r); }));

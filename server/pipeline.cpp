@@ -8,7 +8,7 @@
 #include "mograph/motion_io.hpp"
 #include "mograph/synthetic.hpp"
 #include "mograph/rollout.hpp"
-#include "mograph/session.hpp"
+#include "mograph/params_json.hpp"
 #include "mograph/viewer_frames.hpp"
 #include "mograph/error.hpp"
 #include "mograph/motion_graph.hpp"
@@ -197,19 +197,6 @@ std::string rollout_policy(const MotionGraph& g, const std::string& policy_bytes
 
 // ---- graph building ------------------------------------------------------------------------------
 
-static json report_json(const GraphBuildReport& r) {
-    json stages = json::object();
-    for (const auto& [name, s] : r.stage_seconds) stages[name] = s;
-    return {{"clips", r.clips}, {"frames", r.frames}, {"window_frames", r.window_frames},
-            {"blend_frames", r.blend_frames}, {"pairs", r.pairs}, {"local_minima", r.local_minima},
-            {"selected", r.selected}, {"transitions_skipped", r.transitions_skipped},
-            {"nodes_before", r.nodes_before}, {"edges_before", r.edges_before},
-            {"transition_edges_before", r.transition_edges_before}, {"nodes_after", r.nodes_after},
-            {"edges_after", r.edges_after}, {"transition_edges_after", r.transition_edges_after},
-            {"frames_kept", r.frames_kept}, {"frames_kept_share", r.frames_kept_share},
-            {"stage_seconds", stages}, {"message", r.message}};
-}
-
 std::vector<StoredFile> build_graph_files(const std::vector<DatasetInput>& datasets, const json& params,
                                           const Progress& progress) {
     LoadOptions lo;
@@ -234,7 +221,8 @@ std::vector<StoredFile> build_graph_files(const std::vector<DatasetInput>& datas
     gp.threshold = params.at("threshold").get<double>();
     gp.min_clip_gap_frames = params.at("min_clip_gap_frames").get<int>();
     GraphBuildReport report;
-    MotionGraph g = build_motion_graph(clips, gp, progress, &report);
+    GridPainter grid(kGridImageSize);  // painted from the build's own grid pass
+    MotionGraph g = build_motion_graph(clips, gp, progress, &report, &grid);
     if (g.node_count() == 0 || g.edge_count() == 0)
         throw InputError("no motion graph: " + (report.message.empty() ? std::string("no transitions survived") : report.message));
 
@@ -242,12 +230,9 @@ std::vector<StoredFile> build_graph_files(const std::vector<DatasetInput>& datas
     for (size_t i = 0; i < g.clips.size(); ++i)  // what the 3D view plays (viewer_frames.hpp)
         files.push_back({"clip" + std::to_string(i) + ".mgvf", encode_viewer_frames(g.clips[i])});
     files.push_back({"graph", graph_to_binary(g)});
-    // The distance-grid picture (Fig.1 colours) through the same glue the browser uses.
-    {
-        Session s;
-        s.load_graph(files.back().bytes, "graph");
-        files.push_back({"png", s.grid_image(kGridImageSize, progress).png});
-    }
+    files.push_back({"png", encode_png(grid.image())});
+    const std::vector<float>& d = grid.image().distance;  // little-endian float32, row-major
+    files.push_back({"grid.f32", std::string(reinterpret_cast<const char*>(d.data()), d.size() * sizeof(float))});
     json summary = graph_summary_json(g);
     int transitions = 0;
     for (const auto& e : g.edges) transitions += e.kind == EdgeKind::Transition;
@@ -256,6 +241,7 @@ std::vector<StoredFile> build_graph_files(const std::vector<DatasetInput>& datas
     summary["transition_count"] = transitions;
     summary["clip_count"] = int(g.clips.size());
     summary["report"] = report_json(report);
+    summary["grid"] = grid_json(grid.image());
     summary["request_params"] = params;
     json ids = json::array();
     for (const auto& d : datasets) ids.push_back(d.id);

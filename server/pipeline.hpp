@@ -15,9 +15,8 @@
 
 namespace mograph::server {
 
-// Every graph is stored with its distance-grid image (GET /api/graphs/{id}/grid.png), at most
-// this many pixels a side.
-constexpr bool kHasGridImage = true;
+// Every graph is stored with its distance-grid picture, painted during the build (GET
+// /api/graphs/{id}/grid.png, and its per-pixel distances as grid.f32), at most this many pixels a side.
 constexpr int kGridImageSize = 512;
 
 // Bumped when the stored files of a graph or policy change meaning; part of every content id.

@@ -234,14 +234,13 @@ TEST(Golden, WalkerSession) {
     out["08 q_hash"] = s.q_hash();
     out["09 rollout 4s:+x,4s:+z,4s:-x"] = replay_golden(s.rollout("4s:+x,4s:+z,4s:-x"));
     out["10 export_bvh"] = golden::bytes_digest(s.export_bvh());
-    Session::GridPicture pic = s.grid_image(128);
-    out["11 grid_image 128"] = {{"png", golden::bytes_digest(pic.png)}, {"width", pic.width}, {"height", pic.height},
-                                {"block", pic.block}, {"window", pic.window}, {"grey_scale", pic.grey_scale},
-                                {"local_minima", pic.local_minima}, {"selected", pic.selected},
-                                {"distance", vector_digest(pic.distance)}, {"exact", vector_digest(pic.exact)},
-                                {"row_clip", vector_digest(pic.row_clip)}, {"row_frame", vector_digest(pic.row_frame)},
-                                {"col_clip", vector_digest(pic.col_clip)}, {"col_frame", vector_digest(pic.col_frame)},
-                                {"clip_names", pic.clip_names}};
+    const GridImage& pic = s.grid_image();  // painted by build_graph from its own grid pass (512 px at most)
+    out["11 grid_image"] = {{"png", golden::bytes_digest(encode_png(pic))}, {"width", pic.width}, {"height", pic.height},
+                            {"block", pic.block}, {"window", pic.window}, {"grey_scale", pic.grey_scale},
+                            {"local_minima", pic.local_minima}, {"selected", pic.selected}, {"offset", pic.offset},
+                            {"distance", vector_digest(pic.distance)}, {"mark", vector_digest(pic.mark)},
+                            {"row_clip", vector_digest(pic.row_clip)}, {"row_frame", vector_digest(pic.row_frame)},
+                            {"col_clip", vector_digest(pic.col_clip)}, {"col_frame", vector_digest(pic.col_frame)}};
     out["12 start_training paper"] = s.start_training({{"schedule", "300:+x,300:+z"}, {"mode", "paper"}, {"seed", 3},
                                                        {"max_steps", 30}, {"learning_rate", 0.2}, {"epsilon", 0.3}});
     out["13 train_chunk 1000"] = golden::with_long_arrays_hashed(s.train_chunk(1000));

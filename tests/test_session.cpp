@@ -29,9 +29,9 @@ TEST(Session, WalkerGraphTrainReplayAndErrors) {
     EXPECT_EQ(rep.edge.size(), size_t(rep.frames.frames));
     EXPECT_EQ(rep.trajectory.size(), size_t(rep.frames.frames) * 3);
     EXPECT_EQ(s.export_bvh().rfind("HIERARCHY", 0), 0u);
-    Session::GridPicture pic = s.grid_image(128);
-    EXPECT_LE(std::max(pic.width, pic.height), 128);
-    EXPECT_EQ(pic.png.substr(1, 3), "PNG");
+    const GridImage& pic = s.grid_image();  // painted by the build, default 512 px at most
+    EXPECT_LE(std::max(pic.width, pic.height), 512);
+    EXPECT_EQ(encode_png(pic).substr(1, 3), "PNG");
     EXPECT_EQ(pic.distance.size(), size_t(pic.width) * pic.height);
     EXPECT_GT(pic.local_minima, 0);
 }

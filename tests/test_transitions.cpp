@@ -284,21 +284,25 @@ TEST(GridImage, ColoursAndMapping) {
     const std::vector<PointClouds> clips{motion_points(make_walker(o))};
     TransitionOptions opt;
     const GridImage img = render_grid_image(clips, opt);
+    // The painter marks minima from the tiles it sees: they must be find_transitions' own.
+    const TransitionSearch search = find_transitions(clips, opt);
+    EXPECT_EQ(img.local_minima, int(search.local_minima.size()));
+    EXPECT_EQ(img.selected, int(search.selected.size()));
     const int n = clips[0].frames - opt.window + 1;
     EXPECT_EQ(img.width, n);  // small grid: one pixel per entry
     EXPECT_EQ(img.height, n);
     EXPECT_EQ(img.block, 1);
     auto px = [&](int y, int x) { return img.rgb.data() + (size_t(y) * img.width + x) * 3; };
-    ASSERT_FALSE(img.search.selected.empty());
+    ASSERT_FALSE(search.selected.empty());
     std::set<Key> selected;
-    for (const auto& t : img.search.selected) {
+    for (const auto& t : search.selected) {
         selected.insert(key(t));
         const uint8_t* p = px(img.pixel_row(0, t.frame_a), img.pixel_col(0, t.frame_b));
         EXPECT_EQ(p[0], 230);
         EXPECT_EQ(p[1], 0);
     }
     int green = 0;
-    for (const auto& t : img.search.local_minima) {
+    for (const auto& t : search.local_minima) {
         if (selected.count(key(t))) continue;
         const uint8_t* p = px(img.pixel_row(0, t.frame_a), img.pixel_col(0, t.frame_b));
         EXPECT_EQ(p[0], 0);

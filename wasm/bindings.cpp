@@ -11,6 +11,8 @@
 #include <vector>
 
 #include "mograph/error.hpp"
+#include "mograph/grid_image.hpp"
+#include "mograph/params_json.hpp"
 #include "mograph/session.hpp"
 
 using emscripten::val;
@@ -89,28 +91,15 @@ public:
             return json_val(s_.build_graph(parse(params), p));
         });
     }
-    val gridImage(int max_size) {
+    // The picture the last buildGraph painted from its own grid pass: grid_json's fields plus
+    // png (Uint8Array) and distances (Float32Array, per pixel: its block's minimum).
+    val gridImage() {
         return guarded([&] {
-            mograph::Session::GridPicture g = s_.grid_image(max_size);
-            val o = val::object();
-            std::vector<uint8_t> png(g.png.begin(), g.png.end());
-            o.set("png", typed_copy("Uint8Array", png));
-            o.set("width", g.width);
-            o.set("height", g.height);
-            o.set("block", g.block);
-            o.set("window", g.window);
-            o.set("greyScale", g.grey_scale);
-            o.set("localMinima", g.local_minima);
-            o.set("selected", g.selected);
+            const mograph::GridImage& g = s_.grid_image();
+            val o = json_val(mograph::grid_json(g));
+            const std::string png = mograph::encode_png(g);
+            o.set("png", typed_copy("Uint8Array", std::vector<uint8_t>(png.begin(), png.end())));
             o.set("distances", typed_copy("Float32Array", g.distance));
-            o.set("exact", typed_copy("Uint8Array", g.exact));
-            o.set("rowClip", typed_copy("Int32Array", g.row_clip));
-            o.set("rowFrame", typed_copy("Int32Array", g.row_frame));
-            o.set("colClip", typed_copy("Int32Array", g.col_clip));
-            o.set("colFrame", typed_copy("Int32Array", g.col_frame));
-            val names = val::array();
-            for (const auto& n : g.clip_names) names.call<void>("push", n);
-            o.set("clipNames", names);
             return o;
         });
     }
@@ -166,9 +155,13 @@ private:
     std::vector<mograph::NamedBytes> staged_;
 };
 
+// Grid passes made by this module (one per buildGraph): the page's appStatus.gridPasses.
+double grid_passes_js() { return double(mograph::grid_passes()); }
+
 }  // namespace
 
 EMSCRIPTEN_BINDINGS(mograph) {
+    emscripten::function("gridPasses", &grid_passes_js);
     emscripten::class_<JsSession>("Session")
         .constructor<>()
         .function("loadWalker", &JsSession::loadWalker)

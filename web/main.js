@@ -16,6 +16,8 @@ const status = (window.appStatus = {
   ready: false, error: null, webgl: 0, framesDrawn: 0, rafCount: 0, busy: null,
   motions: [], graph: null, clip: null, training: null, curvePoints: 0, hash: null,
   replay: null, errors: 0, lastError: null, steering: false,
+  // Grid passes of the worker's WASM module, and graphs built there: one pass per build.
+  gridPasses: 0, browserBuilds: 0,
   // Compute on mograph-server: available once GET /api/health answers; ids and the server's hash.
   server: { available: false, mode: 'browser', graphId: null, summary: null, policyId: null, qHash: null },
 });
@@ -105,7 +107,11 @@ const buildProgress = (p, where = '') => {
 async function buildGraph() {
   if (status.server.mode === 'server') return buildGraphOnServer();
   status.server.graphId = status.server.summary = null;
-  await showGraph(() => worker.call('buildGraph', { params: readParams(), gridSize: 400 }, (p) => buildProgress(p)), 'browser');
+  await showGraph(async () => {
+    const r = await worker.call('buildGraph', { params: readParams() }, (p) => buildProgress(p));
+    status.browserBuilds++;
+    return r;
+  }, 'browser');
 }
 
 // The server builds (or finds: ids are content hashes) the graph; the worker's Session loads its
@@ -115,7 +121,8 @@ async function buildGraphOnServer() {
   await showGraph(async () => {
     const t0 = performance.now();
     const g = await api.buildGraph([dataset], readParams(), (p) => buildProgress(p, 'server: '));
-    const r = await worker.call('loadGraph', { bytes: g.bytes, name: `server graph ${g.id}`, gridSize: 400 }, null, [g.bytes]);
+    const r = await worker.call('loadGraph', { bytes: g.bytes, name: `server graph ${g.id}` }, null, [g.bytes]);
+    r.grid = g.grid;  // the picture the server painted during its build
     status.server.graphId = g.id;
     status.server.summary = { nodes: g.summary.node_count, edges: g.summary.edge_count, transitions: g.summary.transition_count };
     status.motions = r.motions;
@@ -137,7 +144,8 @@ async function showGraph(compute, source) {
     $('graph-summary').textContent = `${s.nodes} nodes, ${s.edges} edges (${s.transitions ?? '?'} transitions) in ${r.seconds.toFixed(2)} s${r.where ?? ''}`;
     graphView.setGraph(r.view);
     $('graph-note').textContent = r.view.note ?? `${s.nodes} nodes and ${s.edges} edges in the largest strongly connected component`;
-    if (r.grid) await gridView.setGrid(r.grid);
+    status.gridPasses = r.gridPasses;
+    if (r.grid) await gridView.setGrid(r.grid, status.motions.map((m) => m.name));
     else reportError(`distance grid: ${r.gridError}`);
     resetLearning();
     setStatus('graph ready');

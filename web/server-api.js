@@ -51,9 +51,14 @@ export class ServerApi {
     }
   }
 
+  // The graph, its summary and the grid picture its build painted (grid.png, grid.f32 and the
+  // summary's grid fields: the shape the worker's gridImage gives in browser mode).
   async buildGraph(datasets, params, onProgress) {
     const id = await this.#finish(await this.post('/graphs', { datasets, params }), onProgress);
-    return { id, summary: await this.json(`/graphs/${id}`), bytes: await this.bytes(`/graphs/${id}/graph`) };
+    const [summary, bytes, png, distances] = await Promise.all([this.json(`/graphs/${id}`), this.bytes(`/graphs/${id}/graph`),
+      this.bytes(`/graphs/${id}/grid.png`), this.bytes(`/graphs/${id}/grid.f32`)]);
+    const grid = { ...summary.grid, png: new Uint8Array(png), distances: new Float32Array(distances) };
+    return { id, summary, bytes, grid };
   }
 
   async trainPolicy(graphId, spec, onProgress) {

@@ -34,13 +34,15 @@ function transferables(value, out = []) {
   return out;
 }
 
-// What the graph and grid panels draw of the session's current graph.
-function graphViews(summary, seconds, gridSize) {
+// What the graph and grid panels draw of the session's current graph. The grid picture is the
+// one the build painted from its own grid pass (a graph loaded from the server has none here:
+// the page shows the server's). gridPasses: how many grid passes this module has made.
+function graphViews(summary, seconds, withGrid) {
   const view = check(session.graphView());
   // The grid image is a view: if it fails, the graph still stands.
   let grid = null, gridError = null;
-  try { grid = check(session.gridImage(gridSize ?? 512)); } catch (e) { gridError = String(e.message ?? e); }
-  return { summary, view, grid, gridError, seconds };
+  if (withGrid) try { grid = check(session.gridImage()); } catch (e) { gridError = String(e.message ?? e); }
+  return { summary, view, grid, gridError, seconds, gridPasses: self.Module.gridPasses() };
 }
 
 const yieldToEvents = () => new Promise((r) => setTimeout(r, 0));
@@ -60,16 +62,16 @@ const commands = {
   async motionFrames({ index }) {
     return check(session.motionFrames(index));
   },
-  async buildGraph({ params, gridSize }, progress) {
+  async buildGraph({ params }, progress) {
     const t0 = now();
     const summary = check(session.buildGraph(JSON.stringify(params ?? {}), (stage, fraction) => progress({ stage, fraction })));
-    return graphViews(summary, (now() - t0) / 1000, gridSize);
+    return graphViews(summary, (now() - t0) / 1000, true);
   },
   // A graph built by mograph-server (graph_io binary from GET /api/graphs/{id}/graph).
-  async loadGraph({ bytes, name, gridSize }) {
+  async loadGraph({ bytes, name }) {
     const t0 = now();
     const summary = check(session.loadGraph(new Uint8Array(bytes), name ?? 'server graph'));
-    return { ...graphViews(summary, (now() - t0) / 1000, gridSize), motions: check(session.motions()) };
+    return { ...graphViews(summary, (now() - t0) / 1000, false), motions: check(session.motions()) };
   },
   // A policy trained by mograph-server (GET /api/policies/{id}); replays then run here on it.
   async loadPolicy({ policy }) {

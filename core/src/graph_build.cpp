@@ -11,7 +11,6 @@
 #include "mograph/kinematics.hpp"
 #include "mograph/point_clouds.hpp"
 #include "mograph/scc.hpp"
-#include "mograph/transitions.hpp"
 
 namespace mograph {
 
@@ -70,125 +69,103 @@ void check_clip(const Motion& m, size_t c, const Motion& first) {
     for (auto& jt : m.skeleton.joints)
         if (!jt.offset.allFinite()) throw InputError(who + ": offset of joint '" + jt.name + "' is not a finite number");
 }
-}  // namespace
-
-void edge_motion(const Vec3& from_pos, const Quat& from_rot, const Vec3& to_pos, const Quat& to_rot,
-                 double& dx, double& dz, double& dyaw) {
-    const double h0 = yaw_of(from_rot), h1 = yaw_of(to_rot);
-    const double c = det::cos(h0), s = det::sin(h0);
-    const double wx = to_pos.x() - from_pos.x(), wz = to_pos.z() - from_pos.z();
-    // (dx, dz) = yaw_rotation(h0)^-1 (wx, wz); yaw_rotation(h) maps (x, z) to (c x + s z, -s x + c z).
-    dx = c * wx - s * wz;
-    dz = s * wx + c * wz;
-    dyaw = det::wrap_pi(h1 - h0);
-}
-
-MotionGraph build_motion_graph(const std::vector<Motion>& input, const GraphParams& params,
-                               const Progress& progress, GraphBuildReport* report_out) {
-    GraphBuildReport report;
-    auto stage_start = std::chrono::steady_clock::now();
-    auto end_stage = [&](const char* name) {
-        report.stage_seconds.push_back({name, seconds_since(stage_start)});
+// Stage timings for the report, and a progress tick at each stage's end.
+struct StageClock {
+    GraphBuildReport& report;
+    const Progress& progress;
+    std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+    void end(const char* name) {
+        report.stage_seconds.push_back({name, seconds_since(start)});
         if (progress) progress(name, 1.0);
-        stage_start = std::chrono::steady_clock::now();
-    };
+        start = std::chrono::steady_clock::now();
+    }
+};
 
-    check_params(params);
-    if (input.empty()) throw InputError("graph: no clips given");
-    for (size_t c = 0; c < input.size(); ++c) check_clip(input[c], c, input[0]);
-
-    MotionGraph g;
-    g.params = params;
-    const int k_window = g.window_frames(), k_blend = g.blend_frames();
-    if (k_window < 2) throw InputError("graph: the window is shorter than two frames at " + std::to_string(params.fps) + " fps");
-    if (k_blend < 2) throw InputError("graph: the blend is shorter than two frames at " + std::to_string(params.fps) + " fps");
-    report.window_frames = k_window;
-    report.blend_frames = k_blend;
-
-    // 1. Resample.
+// 1. Resample every clip to params.fps; each must hold a whole window and blend.
+std::vector<Motion> resample_clips(const std::vector<Motion>& input, double fps, int need, const Progress& progress) {
+    std::vector<Motion> out;
     for (size_t c = 0; c < input.size(); ++c) {
-        g.clips.push_back(input[c].fps == params.fps ? input[c] : resample(input[c], params.fps));
-        const Motion& m = g.clips.back();
-        const int need = std::max(k_window, k_blend);
-        if (m.frames() < need)
-            throw InputError(clip_label(input[c], c) + " has " + std::to_string(m.frames()) + " frames at " +
-                             std::to_string(int(params.fps)) + " fps, fewer than the " + std::to_string(need) +
+        out.push_back(input[c].fps == fps ? input[c] : resample(input[c], fps));
+        if (out.back().frames() < need)
+            throw InputError(clip_label(input[c], c) + " has " + std::to_string(out.back().frames()) + " frames at " +
+                             std::to_string(int(fps)) + " fps, fewer than the " + std::to_string(need) +
                              "-frame transition window/blend");
-        report.frames += m.frames();
         if (progress) progress("resample", double(c + 1) / double(input.size()));
     }
-    report.clips = int(g.clips.size());
-    end_stage("resample");
+    return out;
+}
 
-    // 2. Point clouds (all joints and end sites, weight 1).
+// 2. Point clouds (all joints and end sites, weight 1).
+std::vector<PointClouds> clip_points(const std::vector<Motion>& clips, const Progress& progress) {
     std::vector<PointClouds> clouds;
-    for (size_t c = 0; c < g.clips.size(); ++c) {
-        clouds.push_back(motion_points(g.clips[c]));
-        if (progress) progress("points", double(c + 1) / double(g.clips.size()));
+    for (size_t c = 0; c < clips.size(); ++c) {
+        clouds.push_back(motion_points(clips[c]));
+        if (progress) progress("points", double(c + 1) / double(clips.size()));
     }
-    end_stage("points");
+    return clouds;
+}
 
-    // 3. The Eq.1 distance grid, local minima, threshold and ratio.
-    TransitionOptions topt;
-    topt.window = k_window;
-    topt.ratio = params.ratio;
-    topt.threshold = params.threshold;
-    topt.min_gap = params.min_clip_gap_frames;
-    TransitionSearch search = find_transitions(clouds, topt, progress);
-    report.pairs = search.pairs;
-    report.local_minima = int(search.local_minima.size());
-    report.selected = int(search.selected.size());
-    end_stage("grid");
-
-    // 4. Nodes and edges. A transition (a, i) -> (b, j) blends a[i, i+k-1] into b[j-k+1, j].
+// Selected transitions whose blend fits inside both clips: a[i, i+k-1] into b[j-k+1, j].
+std::vector<Transition> usable_transitions(const std::vector<Transition>& selected, const std::vector<Motion>& clips,
+                                           int k_blend, GraphBuildReport& report) {
     std::vector<Transition> usable;
-    for (const Transition& t : search.selected) {
-        const int na = g.clips[t.clip_a].frames(), nb = g.clips[t.clip_b].frames();
-        if (t.frame_a < 0 || t.frame_a + k_blend > na || t.frame_b - k_blend + 1 < 0 || t.frame_b >= nb) {
+    for (const Transition& t : selected) {
+        const int na = clips[t.clip_a].frames(), nb = clips[t.clip_b].frames();
+        if (t.frame_a < 0 || t.frame_a + k_blend > na || t.frame_b - k_blend + 1 < 0 || t.frame_b >= nb)
             ++report.transitions_skipped;
-            continue;
-        }
-        usable.push_back(t);
+        else
+            usable.push_back(t);
     }
-    if (usable.empty()) {
-        report.message = search.local_minima.empty()
-            ? (params.threshold > 0 ? "no local minimum of the distance grid is below the threshold " +
-                                          std::to_string(params.threshold)
-                                    : std::string("the distance grid has no local minimum away from the diagonal"))
-            : "no transition fits: " + std::to_string(report.selected) + " selected, none usable";
-        report.stage_seconds.push_back({"edges", 0.0});
-        report.stage_seconds.push_back({"scc", 0.0});
-        if (report_out) *report_out = report;
-        return g;
-    }
+    return usable;
+}
 
-    std::vector<std::vector<int>> node_frames(g.clips.size());
-    for (size_t c = 0; c < g.clips.size(); ++c) node_frames[c] = {0, g.clips[c].frames() - 1};
-    for (const Transition& t : usable) {
-        node_frames[t.clip_a].push_back(t.frame_a);
-        node_frames[t.clip_b].push_back(t.frame_b);
+std::string no_transition_reason(const GraphBuildReport& report, const GraphParams& params) {
+    if (report.local_minima > 0)
+        return "no transition fits: " + std::to_string(report.selected) + " selected, none usable";
+    if (params.threshold > 0)
+        return "no local minimum of the distance grid is below the threshold " + std::to_string(params.threshold);
+    return "the distance grid has no local minimum away from the diagonal";
+}
+
+// Nodes: each clip's first and last frame and every transition endpoint, sorted per clip.
+struct NodeIndex {
+    std::vector<std::vector<int>> frames;  // per clip
+    std::vector<int> first;                // per clip: index of its first node
+    int of(int clip, int frame) const {
+        const auto& v = frames[clip];
+        return first[clip] + int(std::lower_bound(v.begin(), v.end(), frame) - v.begin());
     }
-    std::vector<int> first_node(g.clips.size() + 1, 0);
+};
+
+NodeIndex place_nodes(MotionGraph& g, const std::vector<Transition>& usable) {
+    NodeIndex ix;
+    ix.frames.resize(g.clips.size());
+    ix.first.assign(g.clips.size(), 0);
+    for (size_t c = 0; c < g.clips.size(); ++c) ix.frames[c] = {0, g.clips[c].frames() - 1};
+    for (const Transition& t : usable) {
+        ix.frames[t.clip_a].push_back(t.frame_a);
+        ix.frames[t.clip_b].push_back(t.frame_b);
+    }
     for (size_t c = 0; c < g.clips.size(); ++c) {
-        auto& v = node_frames[c];
+        auto& v = ix.frames[c];
         std::sort(v.begin(), v.end());
         v.erase(std::unique(v.begin(), v.end()), v.end());
-        first_node[c] = g.node_count();
+        ix.first[c] = g.node_count();
         for (int f : v) g.nodes.push_back({int(c), f});
     }
-    auto node_of = [&](int clip, int frame) {
-        const auto& v = node_frames[clip];
-        return first_node[clip] + int(std::lower_bound(v.begin(), v.end(), frame) - v.begin());
-    };
+    return ix;
+}
 
-    const double fps = params.fps;
+// Original pieces: between consecutive nodes of each clip.
+void add_original_edges(MotionGraph& g, const NodeIndex& ix) {
+    const double fps = g.params.fps;
     for (size_t c = 0; c < g.clips.size(); ++c) {
         const Motion& m = g.clips[c];
-        const auto& v = node_frames[c];
+        const auto& v = ix.frames[c];
         for (size_t n = 0; n + 1 < v.size(); ++n) {
             GraphEdge e;
-            e.from = first_node[c] + int(n);
-            e.to = first_node[c] + int(n) + 1;
+            e.from = ix.first[c] + int(n);
+            e.to = ix.first[c] + int(n) + 1;
             e.kind = EdgeKind::Original;
             e.clip_a = int(c);
             e.a_first = v[n];
@@ -200,13 +177,19 @@ MotionGraph build_motion_graph(const std::vector<Motion>& input, const GraphPara
             g.edges.push_back(e);
         }
     }
+}
+
+// Transition clips: a[i, i+k-1] blended into the aligned b[j-k+1, j].
+void add_transition_edges(MotionGraph& g, const NodeIndex& ix, const std::vector<Transition>& usable, int k_blend,
+                          const Progress& progress) {
+    const double fps = g.params.fps;
     for (size_t n = 0; n < usable.size(); ++n) {
         const Transition& t = usable[n];
         const Motion& a = g.clips[t.clip_a];
         const Motion& b = g.clips[t.clip_b];
         GraphEdge e;
-        e.from = node_of(t.clip_a, t.frame_a);
-        e.to = node_of(t.clip_b, t.frame_b);
+        e.from = ix.of(t.clip_a, t.frame_a);
+        e.to = ix.of(t.clip_b, t.frame_b);
         e.kind = EdgeKind::Transition;
         e.clip_a = t.clip_a;
         e.a_first = t.frame_a;
@@ -224,13 +207,10 @@ MotionGraph build_motion_graph(const std::vector<Motion>& input, const GraphPara
         g.edges.push_back(e);
         if (progress && (n % 256 == 0 || n + 1 == usable.size())) progress("edges", double(n + 1) / usable.size());
     }
-    g.rebuild_adjacency();
-    report.nodes_before = g.node_count();
-    report.edges_before = g.edge_count();
-    report.transition_edges_before = int(usable.size());
-    end_stage("edges");
+}
 
-    // 5. Keep the largest strongly connected component: no dead ends.
+// 5. Keep the largest strongly connected component (no dead ends) and count what survives.
+void prune(MotionGraph& g, GraphBuildReport& report) {
     keep_largest_component(g);
     report.nodes_after = g.node_count();
     report.edges_after = g.edge_count();
@@ -249,7 +229,79 @@ MotionGraph build_motion_graph(const std::vector<Motion>& input, const GraphPara
         report.message = "no cycle: the " + std::to_string(report.transition_edges_before) +
                          " transitions form no strongly connected component with an edge";
     }
-    end_stage("scc");
+}
+}  // namespace
+
+TransitionOptions transition_options(const GraphParams& p) {
+    TransitionOptions o;
+    o.window = frames_at(p.window_seconds, p.fps);
+    o.ratio = p.ratio;
+    o.threshold = p.threshold;
+    o.min_gap = p.min_clip_gap_frames;
+    return o;
+}
+
+
+void edge_motion(const Vec3& from_pos, const Quat& from_rot, const Vec3& to_pos, const Quat& to_rot,
+                 double& dx, double& dz, double& dyaw) {
+    const double h0 = yaw_of(from_rot), h1 = yaw_of(to_rot);
+    const double c = det::cos(h0), s = det::sin(h0);
+    const double wx = to_pos.x() - from_pos.x(), wz = to_pos.z() - from_pos.z();
+    // (dx, dz) = yaw_rotation(h0)^-1 (wx, wz); yaw_rotation(h) maps (x, z) to (c x + s z, -s x + c z).
+    dx = c * wx - s * wz;
+    dz = s * wx + c * wz;
+    dyaw = det::wrap_pi(h1 - h0);
+}
+
+MotionGraph build_motion_graph(const std::vector<Motion>& input, const GraphParams& params,
+                               const Progress& progress, GraphBuildReport* report_out, GridPainter* grid) {
+    const auto t0 = std::chrono::steady_clock::now();
+    GraphBuildReport report;
+    StageClock clock{report, progress};
+    check_params(params);
+    if (input.empty()) throw InputError("graph: no clips given");
+    for (size_t c = 0; c < input.size(); ++c) check_clip(input[c], c, input[0]);
+    MotionGraph g;
+    g.params = params;
+    const TransitionOptions search_options = transition_options(params);
+    const int k_window = search_options.window, k_blend = g.blend_frames();
+    if (k_window < 2) throw InputError("graph: the window is shorter than two frames at " + std::to_string(params.fps) + " fps");
+    if (k_blend < 2) throw InputError("graph: the blend is shorter than two frames at " + std::to_string(params.fps) + " fps");
+    report.window_frames = k_window;
+    report.blend_frames = k_blend;
+
+    g.clips = resample_clips(input, params.fps, std::max(k_window, k_blend), progress);
+    report.clips = int(g.clips.size());
+    for (const Motion& m : g.clips) report.frames += m.frames();
+    clock.end("resample");
+    const std::vector<PointClouds> clouds = clip_points(g.clips, progress);
+    clock.end("points");
+    // 3. The Eq.1 distance grid, local minima, threshold and ratio: the one grid pass.
+    const TransitionSearch search = grid_pass(clouds, search_options, progress, grid);
+    report.pairs = search.pairs;
+    report.local_minima = int(search.local_minima.size());
+    report.selected = int(search.selected.size());
+    clock.end("grid");
+
+    // 4. Nodes and edges.
+    const std::vector<Transition> usable = usable_transitions(search.selected, g.clips, k_blend, report);
+    if (usable.empty()) {
+        report.message = no_transition_reason(report, params);
+        report.stage_seconds.push_back({"edges", 0.0});
+        report.stage_seconds.push_back({"scc", 0.0});
+    } else {
+        const NodeIndex nodes = place_nodes(g, usable);
+        add_original_edges(g, nodes);
+        add_transition_edges(g, nodes, usable, k_blend, progress);
+        g.rebuild_adjacency();
+        report.nodes_before = g.node_count();
+        report.edges_before = g.edge_count();
+        report.transition_edges_before = int(usable.size());
+        clock.end("edges");
+        prune(g, report);
+        clock.end("scc");
+    }
+    report.seconds = seconds_since(t0);
     if (report_out) *report_out = report;
     return g;
 }

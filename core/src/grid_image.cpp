@@ -1,6 +1,7 @@
 #include "mograph/grid_image.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 
@@ -14,6 +15,8 @@
 namespace mograph {
 
 namespace {
+std::atomic<uint64_t> g_grid_passes{0};
+
 // First grid row (or column) of each clip when all clips' windows are stacked.
 std::vector<int> offsets(const std::vector<PointClouds>& clips, int k) {
     std::vector<int> off{0};
@@ -34,65 +37,111 @@ int GridImage::pixel_col(int clip, int frame_b) const {
     return g < offset[clip] || g >= offset[clip + 1] ? -1 : g / block;
 }
 
-GridImage render_grid_image(const std::vector<PointClouds>& clips, const TransitionOptions& o, int max_size,
-                            const Progress& progress) {
+GridPainter::GridPainter(int max_size) : max_size_(max_size) {
     if (max_size < 1) throw InputError("grid image: the largest size must be at least 1 pixel");
+}
+
+void GridPainter::begin(const std::vector<PointClouds>& clips, const TransitionOptions& o) {
     check_clips(clips, o.window);
-    const int k = o.window;
-    const std::vector<int> off = offsets(clips, k);
-    const int n = off.back();  // rows = columns = all windows
-    GridImage img;
-    img.window = k;
-    img.offset = off;
-    img.block = std::max(1, (n + max_size - 1) / max_size);
-    img.width = img.height = (n + img.block - 1) / img.block;
-    const int W = img.width;
+    img_ = GridImage{};
+    img_.window = o.window;
+    img_.offset = offsets(clips, o.window);
+    const int n = img_.offset.back();  // rows = columns = all windows
+    img_.block = std::max(1, (n + max_size_ - 1) / max_size_);
+    img_.width = img_.height = (n + img_.block - 1) / img_.block;
+    const size_t pixels = size_t(img_.width) * size_t(img_.height);
+    img_.distance.assign(pixels, std::numeric_limits<float>::infinity());
+    img_.mark.assign(pixels, GridMark::None);
+    threshold_ = o.threshold;
+    gap_ = o.min_gap > 0 ? o.min_gap : o.window;
+}
 
-    // Minimum distance per pixel, gathered tile by tile.
-    std::vector<float> pix(size_t(W) * img.height, std::numeric_limits<float>::infinity());
-    std::vector<int> col_pixel;
-    auto draw = [&](const GridTile& t) {
-        col_pixel.resize(t.core_cols);
-        for (int c = 0; c < t.core_cols; ++c) col_pixel[c] = (off[t.clip_b] + t.core_j0 + c - (k - 1)) / img.block;
-        for (int i = t.core_i0; i < t.core_i0 + t.core_rows; ++i) {
-            float* row = pix.data() + size_t((off[t.clip_a] + i) / img.block) * W;
-            const float* d = t.distance + size_t(i - t.i0) * t.cols + (t.core_j0 - t.j0);
-            for (int c = 0; c < t.core_cols; ++c) row[col_pixel[c]] = std::min(row[col_pixel[c]], d[c]);
+// The minimum per pixel, and the tile's local minima by find_transitions' own rule.
+void GridPainter::visit(const GridTile& t) {
+    const std::vector<int>& off = img_.offset;
+    const int k = img_.window, W = img_.width;
+    col_pixel_.resize(size_t(t.core_cols));
+    for (int c = 0; c < t.core_cols; ++c) col_pixel_[c] = (off[t.clip_b] + t.core_j0 + c - (k - 1)) / img_.block;
+    for (int i = t.core_i0; i < t.core_i0 + t.core_rows; ++i) {
+        float* row = img_.distance.data() + size_t((off[t.clip_a] + i) / img_.block) * W;
+        const float* d = t.distance + size_t(i - t.i0) * t.cols + (t.core_j0 - t.j0);
+        for (int c = 0; c < t.core_cols; ++c) row[col_pixel_[c]] = std::min(row[col_pixel_[c]], d[c]);
+    }
+    tile_minima_.clear();
+    tile_local_minima(t, off[t.clip_a + 1] - off[t.clip_a], off[t.clip_b + 1] - off[t.clip_b], k, gap_, tile_minima_);
+    for (const Transition& x : tile_minima_)
+        if (threshold_ <= 0 || x.distance < threshold_) {
+            mark(x, GridMark::LocalMinimum);
+            ++img_.local_minima;
         }
-    };
-    img.search = find_transitions(clips, o, progress, draw);
+}
 
-    // Grey: sqrt of the distance over a robust maximum (the 98th percentile), dark = similar.
-    std::vector<float> values(pix);
+void GridPainter::finish(const std::vector<Transition>& selected) {
+    for (const Transition& t : selected) mark(t, GridMark::Selected);
+    img_.selected = int(selected.size());
+    colour();
+    map_pixels();
+}
+
+void GridPainter::mark(const Transition& t, GridMark m) {
+    const int y = img_.pixel_row(t.clip_a, t.frame_a), x = img_.pixel_col(t.clip_b, t.frame_b);
+    if (y < 0 || x < 0) return;
+    GridMark& at = img_.mark[size_t(y) * size_t(img_.width) + size_t(x)];
+    at = std::max(at, m);
+}
+
+// Grey: sqrt of the distance over a robust maximum (the 98th percentile), dark = similar; the
+// marks over it (a selected transition wins over a plain local minimum in the same pixel).
+void GridPainter::colour() {
+    std::vector<float> values(img_.distance);
     const size_t q = size_t(0.98 * double(values.size() - 1));
     std::nth_element(values.begin(), values.begin() + long(q), values.end());
-    img.grey_scale = values[q] > 0 ? values[q] : 1.0;
-    img.rgb.resize(size_t(W) * img.height * 3);
-    for (size_t p = 0; p < pix.size(); ++p) {
-        const double g = std::sqrt(std::min(1.0, double(pix[p]) / img.grey_scale));
-        const uint8_t v = uint8_t(std::lround(255.0 * g));
-        img.rgb[3 * p] = img.rgb[3 * p + 1] = img.rgb[3 * p + 2] = v;
+    img_.grey_scale = values[q] > 0 ? values[q] : 1.0;
+    img_.rgb.resize(img_.distance.size() * 3);
+    for (size_t p = 0; p < img_.distance.size(); ++p) {
+        uint8_t* px = img_.rgb.data() + 3 * p;
+        if (img_.mark[p] == GridMark::Selected) {
+            px[0] = 230, px[1] = 0, px[2] = 0;
+        } else if (img_.mark[p] == GridMark::LocalMinimum) {
+            px[0] = 0, px[1] = 200, px[2] = 0;
+        } else {
+            const double g = std::sqrt(std::min(1.0, double(img_.distance[p]) / img_.grey_scale));
+            px[0] = px[1] = px[2] = uint8_t(std::lround(255.0 * g));
+        }
     }
-    auto paint = [&](const Transition& t, uint8_t r, uint8_t g, uint8_t b) {
-        const int y = img.pixel_row(t.clip_a, t.frame_a), x = img.pixel_col(t.clip_b, t.frame_b);
-        uint8_t* px = img.rgb.data() + (size_t(y) * W + x) * 3;
-        px[0] = r;
-        px[1] = g;
-        px[2] = b;
-    };
-    for (const Transition& t : img.search.local_minima) paint(t, 0, 200, 0);
-    for (const Transition& t : img.search.selected) paint(t, 230, 0, 0);
+}
 
-    // Mapping from pixels back to frames.
+// Mapping from pixels back to frames.
+void GridPainter::map_pixels() {
+    const std::vector<int>& off = img_.offset;
     auto clip_of = [&](int g) { return int(std::upper_bound(off.begin(), off.end(), g) - off.begin()) - 1; };
-    for (int y = 0; y < img.height; ++y) {
-        const int g = y * img.block, c = clip_of(g);
-        img.row_clip.push_back(c);
-        img.row_frame.push_back(g - off[c]);
-        img.col_clip.push_back(c);
-        img.col_frame.push_back(g - off[c] + k - 1);
+    for (int y = 0; y < img_.height; ++y) {
+        const int g = y * img_.block, c = clip_of(g);
+        img_.row_clip.push_back(c);
+        img_.row_frame.push_back(g - off[c]);
+        img_.col_clip.push_back(c);
+        img_.col_frame.push_back(g - off[c] + img_.window - 1);
     }
-    return img;
+}
+
+TransitionSearch grid_pass(const std::vector<PointClouds>& clips, const TransitionOptions& o,
+                           const Progress& progress, GridPainter* painter) {
+    ++g_grid_passes;
+    if (painter) painter->begin(clips, o);
+    TileVisitor draw;
+    if (painter) draw = [painter](const GridTile& t) { painter->visit(t); };
+    TransitionSearch search = find_transitions(clips, o, progress, draw);
+    if (painter) painter->finish(search.selected);
+    return search;
+}
+
+uint64_t grid_passes() { return g_grid_passes.load(); }
+
+GridImage render_grid_image(const std::vector<PointClouds>& clips, const TransitionOptions& o, int max_size,
+                            const Progress& progress) {
+    GridPainter painter(max_size);
+    grid_pass(clips, o, progress, &painter);
+    return painter.take();
 }
 
 std::string encode_png(const GridImage& image) {

@@ -1,7 +1,6 @@
 // Session: plain-data glue over the core for the browser and the server (see session.hpp).
 #include "mograph/session.hpp"
 
-#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -12,7 +11,7 @@
 #include "mograph/graph_build.hpp"
 #include "mograph/graph_io.hpp"
 #include "mograph/grid_image.hpp"
-#include "mograph/point_clouds.hpp"
+#include "mograph/params_json.hpp"
 #include "mograph/policy.hpp"
 #include "mograph/q_learning.hpp"
 #include "mograph/rollout.hpp"
@@ -43,6 +42,7 @@ struct Session::Impl {
     std::vector<Motion> motions;
     std::unique_ptr<MotionGraph> graph;
     nlohmann::json build_report = nlohmann::json::object();  // timings and sizes of the last build
+    std::unique_ptr<GridImage> grid;                           // painted by the last build
 
     // Learning: the environment the learner and the policy were made for (it points into graph).
     std::unique_ptr<Environment> env;
@@ -72,6 +72,7 @@ struct Session::Impl {
         steer_env.reset();
         last_rollout.reset();
         graph.reset();
+        grid.reset();
     }
     const MotionGraph& need_graph() const {
         if (!graph) throw InputError("no motion graph yet: build one first");
@@ -345,31 +346,22 @@ GraphParams graph_params_from(const nlohmann::json& j) {
     return p;
 }
 
-nlohmann::json report_json(const GraphBuildReport& r, double seconds) {
-    nlohmann::json stages = nlohmann::json::object();
-    for (const auto& [name, t] : r.stage_seconds) stages[name] = t;
-    return {{"frames", r.frames}, {"window_frames", r.window_frames}, {"blend_frames", r.blend_frames},
-            {"pairs", r.pairs}, {"local_minima", r.local_minima}, {"selected", r.selected},
-            {"transitions_skipped", r.transitions_skipped}, {"nodes_before", r.nodes_before},
-            {"edges_before", r.edges_before}, {"frames_kept", r.frames_kept},
-            {"frames_kept_share", r.frames_kept_share}, {"stage_seconds", stages}, {"seconds", seconds}};
-}
-
 }  // namespace
 
-nlohmann::json Session::build_graph(const nlohmann::json& params, const Progress& progress) {
+nlohmann::json Session::build_graph(const nlohmann::json& params, const Progress& progress, int grid_size) {
     if (impl_->motions.empty()) throw InputError("no motion loaded: load files or the walker first");
+    if (grid_size < 0 || grid_size > 4096) throw InputError("grid image size must be 0 (none) to 4096 pixels");
     GraphParams p = graph_params_from(params);
     GraphBuildReport report;
-    auto t0 = std::chrono::steady_clock::now();
-    auto g = std::make_unique<MotionGraph>(build_motion_graph(impl_->motions, p, progress, &report));
-    double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::unique_ptr<GridPainter> painter = grid_size > 0 ? std::make_unique<GridPainter>(grid_size) : nullptr;
+    auto g = std::make_unique<MotionGraph>(build_motion_graph(impl_->motions, p, progress, &report, painter.get()));
     if (g->node_count() == 0 || g->edge_count() == 0)
         throw InputError(report.message.empty() ? std::string("the motion graph is empty: no transitions; try a larger ratio or threshold")
                                                 : "the motion graph is empty: " + report.message);
     impl_->drop_graph();
     impl_->graph = std::move(g);
-    impl_->build_report = report_json(report, seconds);
+    impl_->build_report = report_json(report);
+    if (painter) impl_->grid = std::make_unique<GridImage>(painter->take());
     return graph_summary();
 }
 
@@ -388,6 +380,7 @@ nlohmann::json Session::graph_summary() const {
                         {"fps", g.params.fps}, {"window", g.params.window_seconds}, {"ratio", g.params.ratio},
                         {"threshold", g.params.threshold}, {"blend", g.params.blend_seconds}};
     for (const auto& [k, v] : impl_->build_report.items()) j[k] = v;
+    if (impl_->grid) j["grid"] = grid_json(*impl_->grid);
     return j;
 }
 
@@ -424,49 +417,10 @@ namespace mograph {
 
 // ---- distance grid picture ------------------------------------------------------------------
 
-Session::GridPicture Session::grid_image(int max_size, const Progress& progress) {
-    const MotionGraph& g = impl_->need_graph();
-    if (max_size < 16 || max_size > 4096) throw InputError("grid image size must be 16..4096 pixels");
-    std::vector<PointClouds> clouds;
-    for (const Motion& m : g.clips) clouds.push_back(motion_points(m));
-    TransitionOptions o;  // the build's own parameters, so the picture shows this graph's choices
-    o.window = std::max(1, int(std::lround(g.params.window_seconds * g.params.fps)));
-    if (impl_->build_report.contains("window_frames")) o.window = impl_->build_report["window_frames"].get<int>();
-    o.ratio = g.params.ratio;
-    o.threshold = g.params.threshold;
-    o.min_gap = g.params.min_clip_gap_frames;
-    GridImage img = render_grid_image(clouds, o, max_size, progress);
-
-    GridPicture out;
-    out.png = encode_png(img);
-    out.width = img.width;
-    out.height = img.height;
-    out.block = img.block;
-    out.window = img.window;
-    out.grey_scale = img.grey_scale;
-    out.local_minima = int(img.search.local_minima.size());
-    out.selected = int(img.search.selected.size());
-    out.row_clip = img.row_clip;
-    out.row_frame = img.row_frame;
-    out.col_clip = img.col_clip;
-    out.col_frame = img.col_frame;
-    for (const Motion& m : g.clips) out.clip_names.push_back(m.name);
-    const size_t n = size_t(img.width) * size_t(img.height);
-    out.distance.resize(n);
-    out.exact.assign(n, 0);
-    for (size_t p = 0; p < n; ++p) {  // grey = 255 sqrt(d / grey_scale), so d = (grey/255)^2 grey_scale
-        const double v = img.rgb[3 * p] / 255.0;
-        out.distance[p] = float(v * v * img.grey_scale);
-    }
-    for (const auto* list : {&img.search.local_minima, &img.search.selected})
-        for (const Transition& t : *list) {
-            int y = img.pixel_row(t.clip_a, t.frame_a), x = img.pixel_col(t.clip_b, t.frame_b);
-            if (y < 0 || x < 0) continue;
-            size_t p = size_t(y) * size_t(img.width) + size_t(x);
-            out.distance[p] = float(t.distance);
-            out.exact[p] = 1;
-        }
-    return out;
+const GridImage& Session::grid_image() const {
+    impl_->need_graph();
+    if (!impl_->grid) throw InputError("this graph has no grid picture: it was loaded, not built here");
+    return *impl_->grid;
 }
 
 }  // namespace mograph

@@ -66,6 +66,10 @@ test('the page loads with a WebGL context and the walker, graph and grid', async
   assert.ok(s.webgl >= 1, `webgl ${s.webgl}`);
   assert.equal(s.motions[0].name, 'walker');
   assert.ok(s.graph && s.graph.nodes > 0, `graph ${JSON.stringify(s.graph)}`);
+  // One grid pass for the one build at start: the grid panel shows the build's own picture.
+  assert.equal(s.browserBuilds, 1);
+  assert.equal(s.gridPasses, 1, `grid passes ${s.gridPasses} for ${s.browserBuilds} build(s)`);
+  console.log(`# appStatus.gridPasses ${s.gridPasses} after ${s.browserBuilds} build(s)`);
   assert.deepEqual(pageErrors, []);
   assert.ok((await inkedPixels('#grid-canvas')) > 1000, 'the distance grid is drawn');
   await page.waitForTimeout(500);  // let d3-force settle a little
@@ -197,11 +201,14 @@ test('uploading a real ASF + AMC from ../shared/mocap works', async (t) => {
 test('hovering the distance grid names a frame pair and its distance', async () => {
   await page.click('#walker-button');
   await idle();
+  const s = await status();
+  assert.equal(s.gridPasses, s.browserBuilds, `${s.gridPasses} grid passes for ${s.browserBuilds} builds`);
   const box = await page.locator('#grid-canvas').boundingBox();
   await page.mouse.move(box.x + box.width * 0.3, box.y + box.height * 0.6);
   const tip = page.locator('.tooltip');
   await tip.waitFor({ state: 'visible', timeout: 5000 });
-  assert.match(await tip.textContent(), /frame \d+ → frame \d+ · D [=≈] \d+\.\d{3}/);
+  // The walker's grid is drawn 2 x 2 entries per pixel: the pixel's exact minimum.
+  assert.match(await tip.textContent(), /frame \d+ → frame \d+ · min D = \d+\.\d{3}/);
   await page.mouse.move(0, 0);
 });
 

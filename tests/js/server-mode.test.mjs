@@ -74,6 +74,7 @@ test('server mode: build the walker graph and train exp 1 on the server, replay 
   assert.ok(s.server.available, 'GET /api/health answered, the switch is enabled');
   assert.equal(await page.isDisabled('#compute-server'), false);
   const health0 = await getJson('/api/health');
+  const page0 = s;
 
   await page.check('#compute-server');
   assert.ok(await page.isVisible('#server-dataset'), 'the dataset select shows in server mode');
@@ -89,6 +90,14 @@ test('server mode: build the walker graph and train exp 1 on the server, replay 
   assert.ok(summary.node_count > 10, `node_count ${summary.node_count}`);
   const health1 = await getJson('/api/health');
   assert.equal(health1.graph_builds, health0.graph_builds + 1, 'the graph was built on the server');
+  // One grid pass on the server for that build, none in the page: it shows the server's picture.
+  assert.equal(health1.grid_passes, health0.grid_passes + 1, 'one grid pass on the server');
+  assert.equal(s.gridPasses, page0.gridPasses, 'no grid pass in the browser for a server graph');
+  console.log(`# server grid_passes ${health0.grid_passes} -> ${health1.grid_passes}; page appStatus.gridPasses ${page0.gridPasses} -> ${s.gridPasses}`);
+  const png = Buffer.from(await (await fetch(`${base}/api/graphs/${s.server.graphId}/grid.png`)).arrayBuffer());
+  const shown = await page.evaluate(() => ({ w: document.getElementById('grid-canvas').width, h: document.getElementById('grid-canvas').height }));
+  assert.deepEqual(shown, { w: png.readUInt32BE(16), h: png.readUInt32BE(20) }, 'the grid canvas holds the server\'s grid.png');
+  assert.match(await page.textContent('#grid-note'), new RegExp(`^${summary.grid.local_minima} local minima`));
 
   await page.click('[data-preset="exp1"]');
   await page.fill('#train-rows tr:first-child input[type=number]', '2000');

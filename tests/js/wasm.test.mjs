@@ -111,6 +111,32 @@ test('walker: build a graph, train exp 1, replay walks toward +x; same seed same
   for (const s of [a, b, c]) s.delete();
 });
 
+test('one grid pass per graph build: the picture comes from the build itself', () => {
+  const s = new M.Session();
+  ok(s.loadWalker());
+  const before = M.gridPasses();
+  const summary = ok(s.buildGraph(JSON.stringify(PARAMS), null));
+  assert.equal(M.gridPasses(), before + 1, 'buildGraph makes one grid pass');
+  const grid = ok(s.gridImage());
+  assert.equal(M.gridPasses(), before + 1, 'the picture costs no second pass');
+  // The walker's 601 frames at a 10-frame window: 592 windows, 2 per pixel at 512 px at most.
+  assert.equal(grid.block, 2);
+  assert.equal(grid.width, 296);
+  assert.deepEqual(grid.offset, [0, 592]);
+  assert.equal(grid.distances.length, grid.width * grid.height);
+  assert.ok(grid.distances.every((d) => Number.isFinite(d) && d >= 0));
+  assert.deepEqual([...grid.png.slice(1, 4)].map((c) => String.fromCharCode(c)).join(''), 'PNG');
+  assert.ok(grid.local_minima > grid.selected && grid.selected > 0, JSON.stringify(summary.grid));
+  // A graph loaded from bytes (the server's, the CLI's) has no picture here and costs no pass.
+  const t = new M.Session();
+  ok(t.loadGraph(new TextEncoder().encode(ok(s.graphJson())), 'walker.graph.json'));
+  assert.equal(M.gridPasses(), before + 1, 'loading a graph makes no grid pass');
+  assert.match(t.gridImage().error, /no grid picture/);
+  console.log(`# grid passes: ${before} before, ${M.gridPasses()} after one build, a picture and a load`);
+  s.delete();
+  t.delete();
+});
+
 test('walker: steering with the relative-mode policy walks where it is told', () => {
   const s = new M.Session();
   ok(s.loadWalker());

@@ -2,7 +2,12 @@
 // done), summary, grid image, viewer frames, whole graph; content ids; policies, rollouts.
 #include "server_test_support.hpp"
 
+#include <cstring>
+#include <limits>
+
 #include "mograph/bvh.hpp"
+#include "mograph/distance_grid.hpp"
+#include "mograph/point_clouds.hpp"
 #include "mograph/graph_io.hpp"
 #include "mograph/policy.hpp"
 #include "mograph/viewer_frames.hpp"
@@ -80,11 +85,6 @@ TEST_F(ServerGraphs, IdenticalRequestsGetTheSameIdAndNeverRebuild) {
 
 TEST_F(ServerGraphs, GridImageIsAPng) {
     auto c = server->client();
-    if (!mograph::server::kHasGridImage) {
-        auto r = c.Get(("/api/graphs/" + graph_id + "/grid.png").c_str());
-        EXPECT_EQ(r->status, 404);
-        GTEST_SKIP() << "core has no grid_image.hpp yet: grid.png answers 404";
-    }
     auto r = c.Get(("/api/graphs/" + graph_id + "/grid.png").c_str());
     ASSERT_EQ(r->status, 200) << r->body;
     EXPECT_EQ(r->get_header_value("Content-Type"), "image/png");
@@ -99,6 +99,59 @@ TEST_F(ServerGraphs, GridImageIsAPng) {
     EXPECT_GT(be32(16), 100);
     EXPECT_LE(be32(16), mograph::server::kGridImageSize);
     EXPECT_EQ(be32(16), be32(20));  // one clip against itself: square
+    json grid = body_json(c.Get(("/api/graphs/" + graph_id).c_str()))["grid"];
+    EXPECT_EQ(grid["width"], be32(16));
+    EXPECT_EQ(grid["height"], be32(20));
+}
+
+// The served per-pixel distances are the minima over each pixel's block of the full grid,
+// recomputed here in one tile from the walker (the graph's 30 fps are the walker's own).
+TEST_F(ServerGraphs, GridDistancesAreTheBlockMinimaOfTheWholeGrid) {
+    auto c = server->client();
+    json grid = body_json(c.Get(("/api/graphs/" + graph_id).c_str()))["grid"];
+    const int W = grid["width"], H = grid["height"], block = grid["block"], k = grid["window_frames"];
+    auto r = c.Get(("/api/graphs/" + graph_id + "/grid.f32").c_str());
+    ASSERT_EQ(r->status, 200);
+    ASSERT_EQ(r->body.size(), size_t(W) * H * 4);
+    std::vector<float> served(size_t(W) * H);
+    std::memcpy(served.data(), r->body.data(), r->body.size());
+    const std::vector<mograph::PointClouds> clouds{mograph::motion_points(mograph::make_walker())};
+    const int n = clouds[0].frames - k + 1;
+    ASSERT_EQ(W, (n + block - 1) / block);
+    std::vector<float> full;
+    mograph::for_each_grid_tile(clouds, k, 1 << 20, [&](const mograph::GridTile& t) {
+        full.assign(t.distance, t.distance + size_t(t.rows) * t.cols);
+    });
+    ASSERT_EQ(full.size(), size_t(n) * n);
+    int checked = 0;
+    for (int y = 0; y < H; y += 13)
+        for (int x = 0; x < W; x += 7, ++checked) {
+            float m = std::numeric_limits<float>::infinity();
+            for (int i = y * block; i < std::min(n, (y + 1) * block); ++i)
+                for (int j = x * block; j < std::min(n, (x + 1) * block); ++j) m = std::min(m, full[size_t(i) * n + j]);
+            ASSERT_EQ(served[size_t(y) * W + x], m) << "pixel " << x << ", " << y;
+        }
+    EXPECT_GT(checked, 500);
+}
+
+// The picture comes from the build's own grid pass: one pass per build (the old pipeline loaded
+// the stored graph into a Session and ran find_transitions again for the picture: two).
+TEST_F(ServerGraphs, OneGridPassPerBuild) {
+    auto c = server->client();
+    json h0 = body_json(c.Get("/api/health"));
+    auto r = c.Post("/api/graphs", R"({"datasets": ["walker"], "params": {"ratio": 0.3}})", "application/json");
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->status, 202) << r->body;
+    std::string id = json::parse(r->body)["id"];
+    ASSERT_EQ(wait_job(c, id)["state"], "done");
+    json h1 = body_json(c.Get("/api/health"));
+    EXPECT_EQ(h1["graph_builds"].get<int>() - h0["graph_builds"].get<int>(), 1);
+    EXPECT_EQ(h1["grid_passes"].get<int>() - h0["grid_passes"].get<int>(), 1) << h1.dump();
+    std::printf("grid passes: %d before, %d after one walker build\n", h0["grid_passes"].get<int>(), h1["grid_passes"].get<int>());
+    EXPECT_EQ(c.Get(("/api/graphs/" + id + "/grid.png").c_str())->status, 200);
+    // Reading the picture and the graph again computes nothing.
+    EXPECT_EQ(c.Get(("/api/graphs/" + id + "/graph").c_str())->status, 200);
+    EXPECT_EQ(body_json(c.Get("/api/health"))["grid_passes"], h1["grid_passes"]);
 }
 
 TEST_F(ServerGraphs, MotionIsTheViewerFrameLayoutOfTheGraphClip) {

@@ -5,8 +5,10 @@
 #include <utility>
 #include <vector>
 
+#include "mograph/grid_image.hpp"
 #include "mograph/motion_graph.hpp"
 #include "mograph/progress.hpp"
+#include "mograph/transitions.hpp"
 
 namespace mograph {
 
@@ -24,8 +26,13 @@ struct GraphBuildReport {
     int frames_kept = 0;             // source frames on original edges that survive SCC pruning
     double frames_kept_share = 0;    // frames_kept / frames
     std::vector<std::pair<std::string, double>> stage_seconds;  // resample, points, grid, edges, scc
+    double seconds = 0;              // the whole build
     std::string message;             // why the graph is empty; empty otherwise
 };
+
+// The grid search of a graph's parameters: the window in frames (frames_at), ratio, threshold and
+// the same-clip gap. Every caller that searches a graph's grid uses this one mapping.
+TransitionOptions transition_options(const GraphParams& params);
 
 // Resample every clip to params.fps, compute point clouds, find transitions (Eq.1 grid, local
 // minima, threshold/ratio), put nodes at clip starts and ends and at every transition endpoint,
@@ -34,8 +41,11 @@ struct GraphBuildReport {
 // frames or shorter than the window or the blend, NaN, clips with different skeletons, bad
 // parameters) throws InputError naming the clip. If no transition survives, returns a graph with
 // the clips but no nodes or edges and says why in report->message.
+// `grid`, if given, paints the distance-grid picture from the build's own grid pass (the tiles
+// stream through it once; nothing is computed twice): afterwards grid->image() holds it.
 MotionGraph build_motion_graph(const std::vector<Motion>& clips, const GraphParams& params,
-                               const Progress& progress = {}, GraphBuildReport* report = nullptr);
+                               const Progress& progress = {}, GraphBuildReport* report = nullptr,
+                               GridPainter* grid = nullptr);
 
 // Ground displacement (dx, dz) of `to` relative to `from` in from's heading frame, and the
 // heading change wrapped to (-pi, pi] (GraphEdge's convention).

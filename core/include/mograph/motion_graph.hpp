@@ -56,6 +56,10 @@ struct GraphEdge {
     PlanarTransform align;
 };
 
+// A length in seconds as whole frames at `fps` (nearest; 0 for a length <= 0): the one rounding
+// of windows and blends, for graphs and for the grid search alike.
+inline int frames_at(double seconds, double fps) { return seconds > 0 ? int(seconds * fps + 0.5) : 0; }
+
 struct MotionGraph {
     static constexpr int kFormatVersion = 1;
     GraphParams params;
@@ -67,7 +71,7 @@ struct MotionGraph {
     // Transition length in frames (Eq.3's k) and the Kovar window in frames at params.fps.
     int window_frames() const { return frames_of(params.window_seconds); }
     int blend_frames() const { return params.blend_seconds > 0 ? frames_of(params.blend_seconds) : window_frames(); }
-    int frames_of(double seconds) const { return seconds > 0 ? int(seconds * params.fps + 0.5) : 0; }
+    int frames_of(double seconds) const { return frames_at(seconds, params.fps); }
 
     int node_count() const { return int(nodes.size()); }
     int edge_count() const { return int(edges.size()); }

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mograph/grid_image.hpp"
 #include "mograph/motion.hpp"
 #include "mograph/motion_io.hpp"
 #include "mograph/progress.hpp"
@@ -37,8 +38,9 @@ public:
 
     // ---- graph -----------------------------------------------------------------------------
     // params: {fps, window, ratio, threshold, blend} (seconds; any may be missing = default).
+    // Paints the grid picture (grid_image) on the way when grid_size > 0 (its largest side).
     // Returns graph_summary(): {nodes, edges, transitions, clips, frames, seconds, ...}.
-    nlohmann::json build_graph(const nlohmann::json& params, const Progress& progress = {});
+    nlohmann::json build_graph(const nlohmann::json& params, const Progress& progress = {}, int grid_size = 512);
     bool has_graph() const;
     nlohmann::json graph_summary() const;
     // Nodes and edges for a graph view: {nodes:[{id, clip, frame}], edges:[{id, from, to, kind,
@@ -50,25 +52,10 @@ public:
     nlohmann::json load_graph(const std::string& bytes, const std::string& name = "<graph>");
 
     // The distance-grid picture (the seed's Fig.1: grey distances, local minima green, selected
-    // transitions red) of the current graph's clips and parameters, at most max_size pixels a
-    // side, with the mapping from pixels to frame pairs and distances for hovering.
-    struct GridPicture {
-        std::string png;
-        int width = 0, height = 0;
-        int block = 1;                   // grid entries per pixel along each axis
-        int window = 0;                  // frames per window
-        double grey_scale = 0;           // distance drawn white
-        int local_minima = 0, selected = 0;
-        // Per pixel: the distance (exact at marked minima, else read back from the grey level:
-        // the block's minimum, quantised) and whether it is exact.
-        std::vector<float> distance;
-        std::vector<uint8_t> exact;
-        // Pixel row y: clip row_clip[y], window start frame row_frame[y]; column x: clip
-        // col_clip[x], window end frame col_frame[x] (frames at the graph's fps).
-        std::vector<int> row_clip, row_frame, col_clip, col_frame;
-        std::vector<std::string> clip_names;
-    };
-    GridPicture grid_image(int max_size, const Progress& progress = {});
+    // transitions red) that the last build_graph painted from its own grid pass, at most
+    // grid_size pixels a side, with per-pixel block minima for hovering. A graph from load_graph
+    // has none (whoever built it, e.g. the server, serves its picture): InputError.
+    const GridImage& grid_image() const;
 
     // ---- learning --------------------------------------------------------------------------
     // spec: {schedule: "exp1" | "2500:+x,2500:+z" ..., mode: "paper" | "relative", seed,
