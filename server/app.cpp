@@ -116,9 +116,12 @@ json App::health() const {
 }
 
 void App::answer_job(httplib::Response& res, const std::string& id, const std::string& kind,
-                     const std::string& url, bool stored, std::function<void(Job&)> work) {
+                     const std::string& url, bool stored, const std::vector<std::string>& deprecated,
+                     std::function<void(Job&)> work) {
     if (stored) {
-        send_json(res, 200, {{"id", id}, {"state", "done"}, {"url", url}});
+        json out = {{"id", id}, {"state", "done"}, {"url", url}};
+        if (!deprecated.empty()) out["deprecated"] = deprecated;
+        send_json(res, 200, out);
         return;
     }
     auto sub = jobs_.submit(id, kind, url, std::move(work));
@@ -129,6 +132,7 @@ void App::answer_job(httplib::Response& res, const std::string& id, const std::s
     json st = sub.job->status_json();
     std::string status_url = "/api/jobs/" + id;
     json out = {{"id", id}, {"state", st["state"]}, {"url", url}, {"status_url", status_url}};
+    if (!deprecated.empty()) out["deprecated"] = deprecated;  // old parameter names, still read
     res.set_header("Location", status_url);
     send_json(res, st["state"] == "done" ? 200 : 202, out);
 }
@@ -152,14 +156,15 @@ void App::post_graph(const httplib::Request& req, httplib::Response& res) {
         if (!d.is_string()) throw InputError("'datasets' must hold dataset id strings");
         ids.push_back(d.get<std::string>());
     }
-    json params = normalize_graph_params(body.value("params", json::object()));
+    const Normalized normalized = normalize_graph_params(body.value("params", json::object()));
+    const json& params = normalized.value;
     // Content id: what the graph is made of (bytes via their hashes, params, format versions).
     Hasher h;
     h.text("mograph-graph").value(kArtifactVersion).value(MotionGraph::kFormatVersion).text(params.dump());
     for (const auto& d : ids) h.text(datasets_.content_hash(d));
     std::string id = h.hex();
     bool stored = store_.has("graphs", id + ".json");
-    answer_job(res, id, "graph", "/api/graphs/" + id, stored, [this, id, ids, params](Job& job) {
+    answer_job(res, id, "graph", "/api/graphs/" + id, stored, normalized.deprecated, [this, id, ids, params](Job& job) {
         if (store_.has("graphs", id + ".json")) return;  // built by an earlier attempt or process
         ++graph_builds_;
         std::vector<DatasetInput> inputs;
@@ -274,12 +279,13 @@ void App::post_policy(const httplib::Request& req, httplib::Response& res) {
             return send_error(res, 409, "graph " + graph + " is still being built (GET /api/jobs/" + graph + ")");
         throw NotFound("unknown graph '" + graph + "'");
     }
-    json spec = normalize_policy_spec(body);
+    const Normalized normalized = normalize_policy_spec(body);
+    const json& spec = normalized.value;
     Hasher h;
     h.text("mograph-policy").value(kArtifactVersion).text(graph).text(spec.dump());
     std::string id = h.hex();
     bool stored = store_.has("policies", id + ".json");
-    answer_job(res, id, "policy", "/api/policies/" + id, stored, [this, id, graph, spec](Job& job) {
+    answer_job(res, id, "policy", "/api/policies/" + id, stored, normalized.deprecated, [this, id, graph, spec](Job& job) {
         if (store_.has("policies", id + ".json")) return;
         ++policy_trains_;
         auto graph_bytes = store_.read("graphs", graph + ".graph");

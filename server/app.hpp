@@ -11,6 +11,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -60,9 +61,11 @@ private:
     void get_rollout(const httplib::Request&, httplib::Response&);
     void get_job(const httplib::Request&, httplib::Response&);
 
-    // 200 + the artifact's url when it is stored; else a job (202 + status url), or 503.
+    // 200 + the artifact's url when it is stored; else a job (202 + status url), or 503. The
+    // reply lists `deprecated` parameter names the request used.
     void answer_job(httplib::Response& res, const std::string& id, const std::string& kind,
-                    const std::string& url, bool stored, std::function<void(Job&)> work);
+                    const std::string& url, bool stored, const std::vector<std::string>& deprecated,
+                    std::function<void(Job&)> work);
     std::string graph_summary(const std::string& id);  // "" when the graph is not stored
     std::shared_ptr<const MotionGraph> loaded_graph(const std::string& id);  // throws NotFound
 

@@ -20,13 +20,21 @@ namespace mograph::server {
 constexpr int kGridImageSize = 512;
 
 // Bumped when the stored files of a graph or policy change meaning; part of every content id.
-constexpr int kArtifactVersion = 1;
+// 2: one JSON dialect (params_json.hpp): window_seconds/blend_seconds, the flat training spec,
+// the summary's "request" and "grid".
+constexpr int kArtifactVersion = 2;
 
-// Graph request params with every default filled in, so {} and the spelled-out defaults get the
-// same content id. Unknown keys and wrong types throw InputError (400).
-nlohmann::json normalize_graph_params(const nlohmann::json& params);
-// Policy request {schedule, mode, params, seed} checked and completed the same way.
-nlohmann::json normalize_policy_spec(const nlohmann::json& body);
+// A request in params_json.hpp's dialect with every default filled in, so {} and the spelled-out
+// defaults get the same content id; `deprecated` lists the old names it used.
+struct Normalized {
+    nlohmann::json value;
+    std::vector<std::string> deprecated;
+};
+// Graph request params (graph params and load options). Unknown keys, wrong types and values
+// out of range throw InputError (400).
+Normalized normalize_graph_params(const nlohmann::json& params);
+// Policy request: the training spec, checked and completed the same way.
+Normalized normalize_policy_spec(const nlohmann::json& body);
 
 struct StoredFile {
     std::string suffix;   // "<id>.<suffix>" in the store's graphs/ folder
@@ -34,7 +42,8 @@ struct StoredFile {
 };
 // A graph's files in write order. The last one, "json" (the summary), is the commit marker: a
 // graph exists exactly when its summary does, so files of a build killed halfway stay invisible.
-// The summary's "clips" field says how many "clip<i>.mgvf" viewer-frame files there are.
+// The summary (params_json.hpp's graph_summary_json with the report, the grid fields, the
+// normalized "request" and the dataset ids) has "clip_count" "clip<i>.mgvf" viewer-frame files.
 std::vector<StoredFile> build_graph_files(const std::vector<DatasetInput>& datasets,
                                           const nlohmann::json& params, const Progress& progress);
 

@@ -9,6 +9,7 @@
 #include "mograph/graph_build.hpp"
 #include "mograph/graph_io.hpp"
 #include "mograph/motion_io.hpp"
+#include "mograph/params_json.hpp"
 #include "mograph/policy.hpp"
 #include "mograph/q_learning.hpp"
 #include "mograph/rollout.hpp"
@@ -39,23 +40,13 @@ std::vector<std::string> subject16_paths() {
         for (const char* w : kSubject16) MOGRAPH_REQUIRE_MOCAP(std::string("cmu/asf_amc/") + w + ".amc"); \
     } while (0)
 
-json report_json(const GraphBuildReport& r) {  // every field but stage_seconds (timings)
-    return {{"clips", r.clips}, {"frames", r.frames}, {"window_frames", r.window_frames},
-            {"blend_frames", r.blend_frames}, {"pairs", r.pairs}, {"local_minima", r.local_minima},
-            {"selected", r.selected}, {"transitions_skipped", r.transitions_skipped},
-            {"nodes_before", r.nodes_before}, {"edges_before", r.edges_before},
-            {"transition_edges_before", r.transition_edges_before}, {"nodes_after", r.nodes_after},
-            {"edges_after", r.edges_after}, {"transition_edges_after", r.transition_edges_after},
-            {"frames_kept", r.frames_kept}, {"frames_kept_share", r.frames_kept_share}, {"message", r.message}};
-}
-
 // The graph as the CLI builds it (default GraphParams): its two file formats byte for byte, the
 // summary (long arrays hashed per column) and the build report.
 json graph_golden(const MotionGraph& g, const GraphBuildReport& r) {
     return {{"graph_to_binary", golden::bytes_digest(graph_to_binary(g))},
             {"graph_to_json", golden::bytes_digest(graph_to_json(g))},
             {"graph_summary_json", golden::with_long_arrays_hashed(graph_summary_json(g))},
-            {"report", report_json(r)}};
+            {"report", golden::without_varying_fields(report_json(r))}};  // params_json's, timings dropped
 }
 
 // `mograph train` (cli/cmd_train.cpp): preset scaled to `episodes`, bins 16, seed, default
@@ -225,8 +216,7 @@ TEST(Golden, WalkerSession) {
     Session s;
     json out;
     out["01 load_walker"] = s.load_walker();
-    out["02 build_graph {}"] = s.build_graph(json::object());
-    out["03 graph_view_json"] = golden::with_long_arrays_hashed(s.graph_view_json());
+    out["02 build_graph {}"] = golden::with_long_arrays_hashed(s.build_graph(json::object()));  // nodes, edges: the graph view
     out["04 graph_json"] = golden::bytes_digest(s.graph_json());
     out["05 start_training relative"] = s.start_training({{"schedule", "exp2-2"}, {"mode", "relative"}, {"episodes", 1000}, {"seed", 1}});
     out["06 train_chunk 400"] = golden::with_long_arrays_hashed(s.train_chunk(400));
@@ -253,7 +243,7 @@ TEST(Golden, WalkerSession) {
     for (double a : {0.0, 0.0, 1.5707963267948966, 1.5707963267948966, 3.0, -1.0})
         steer.push_back(replay_golden(s.steer_step(a)));
     out["18 steer_step x6"] = steer;
-    out["19 load_graph binary"] = s.load_graph(graph_to_binary(walker_graph()), "walker.bin");
+    out["19 load_graph binary"] = golden::with_long_arrays_hashed(s.load_graph(graph_to_binary(walker_graph()), "walker.bin"));
     out["20 motions_json after load_graph"] = s.motions_json();
     golden::expect_matches_golden("session_walker", golden::without_varying_fields(out));
 }

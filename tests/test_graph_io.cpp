@@ -10,6 +10,7 @@
 #include "mograph/error.hpp"
 #include "mograph/graph_build.hpp"
 #include "mograph/graph_io.hpp"
+#include "mograph/params_json.hpp"
 #include "mograph/motion_graph.hpp"
 #include "mograph/synthetic.hpp"
 #include "test_support.hpp"

@@ -70,11 +70,7 @@ public:
         std::vector<mograph::NamedBytes> files;
         files.swap(staged_);
         return guarded([&] {
-            mograph::LoadOptions o;
-            json opt = parse(options_json);
-            o.bvh_unit_scale = opt.value("bvh_unit_scale", 0.0);
-            o.drop_tpose = opt.value("drop_tpose", false);
-            o.amc_fps = opt.value("amc_fps", 120.0);
+            const mograph::LoadOptions o = mograph::load_options_from_json(parse(options_json));
             return json_val({{"motions", s_.load_files(files, o)}});
         });
     }
@@ -104,7 +100,6 @@ public:
         });
     }
     val graphSummary() { return guarded([&] { return json_val(s_.graph_summary()); }); }
-    val graphView() { return guarded([&] { return json_val(s_.graph_view_json()); }); }
     val graphJson() { return guarded([&] { return val(s_.graph_json()); }); }
     val loadGraph(const std::string& bytes, const std::string& name) {
         return guarded([&] { return json_val(s_.load_graph(bytes, name)); });
@@ -177,7 +172,6 @@ EMSCRIPTEN_BINDINGS(mograph) {
         .function("buildGraph", &JsSession::buildGraph)
         .function("gridImage", &JsSession::gridImage)
         .function("graphSummary", &JsSession::graphSummary)
-        .function("graphView", &JsSession::graphView)
         .function("graphJson", &JsSession::graphJson)
         .function("loadGraph", &JsSession::loadGraph)
         .function("rollout", &JsSession::rollout)

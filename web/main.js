@@ -10,6 +10,7 @@ import { RowsEditor, Compass, PRESETS } from './panels/schedule.js';
 import { DataPanel, readParams, sortForLoading } from './panels/data.js';
 import { Messages } from './panels/messages.js';
 import { ServerApi } from './server-api.js';
+import { BrowserCompute, ServerCompute } from './compute.js';
 
 const $ = (id) => document.getElementById(id);
 const status = (window.appStatus = {
@@ -104,57 +105,51 @@ const buildProgress = (p, where = '') => {
   setStatus(`${where}${p.stage} ${Math.round(p.fraction * 100)}%`);
 };
 
+// Browser or server: one interface (compute.js), one request shape, one summary shape.
+const computeOn = () => (status.server.mode === 'server' ? serverCompute : browserCompute);
+const counts = (s) => ({ node_count: s.node_count, edge_count: s.edge_count, transition_count: s.transition_count });
+const noteDeprecated = (list) => { for (const d of list ?? []) messages.info(`deprecated: ${d}`); };
+
 async function buildGraph() {
-  if (status.server.mode === 'server') return buildGraphOnServer();
-  status.server.graphId = status.server.summary = null;
-  await showGraph(async () => {
-    const r = await worker.call('buildGraph', { params: readParams() }, (p) => buildProgress(p));
-    status.browserBuilds++;
-    return r;
-  }, 'browser');
-}
-
-// The server builds (or finds: ids are content hashes) the graph; the worker's Session loads its
-// bytes, so the graph, grid and 3D views and training/replay here work on it unchanged.
-async function buildGraphOnServer() {
-  const dataset = $('server-dataset').value || 'walker';
-  await showGraph(async () => {
-    const t0 = performance.now();
-    const g = await api.buildGraph([dataset], readParams(), (p) => buildProgress(p, 'server: '));
-    const r = await worker.call('loadGraph', { bytes: g.bytes, name: `server graph ${g.id}` }, null, [g.bytes]);
-    r.grid = g.grid;  // the picture the server painted during its build
-    status.server.graphId = g.id;
-    status.server.summary = { nodes: g.summary.node_count, edges: g.summary.edge_count, transitions: g.summary.transition_count };
-    status.motions = r.motions;
-    data.showMotions(r.motions);
-    return { ...r, seconds: (performance.now() - t0) / 1000, where: ` on the server (${dataset}, graph ${g.id.slice(0, 8)}…)` };
-  }, 'server');
-  await showMotion(0);
-}
-
-async function showGraph(compute, source) {
+  const compute = computeOn();
   $('build-progress').style.width = '0';
   $('graph-summary').textContent = 'building…';
   setStatus('building the motion graph…');
   try {
-    const r = await compute();
-    status.graph = { ...r.summary, seconds: r.seconds, source };
-    $('build-progress').style.width = '100%';
-    const s = r.summary;
-    $('graph-summary').textContent = `${s.nodes} nodes, ${s.edges} edges (${s.transitions ?? '?'} transitions) in ${r.seconds.toFixed(2)} s${r.where ?? ''}`;
-    graphView.setGraph(r.view);
-    $('graph-note').textContent = r.view.note ?? `${s.nodes} nodes and ${s.edges} edges in the largest strongly connected component`;
-    status.gridPasses = r.gridPasses;
-    if (r.grid) await gridView.setGrid(r.grid, status.motions.map((m) => m.name));
-    else reportError(`distance grid: ${r.gridError}`);
-    resetLearning();
-    setStatus('graph ready');
+    const r = await compute.buildGraph(readParams(), buildProgress);
+    noteDeprecated(r.deprecated);
+    if (compute.where === 'browser') status.browserBuilds++;
+    status.server.graphId = r.graphId ?? null;
+    status.server.summary = r.graphId ? counts(r.summary) : null;
+    if (r.motions) {  // a server graph: the worker's motions are now its clips
+      status.motions = r.motions;
+      data.showMotions(r.motions);
+    }
+    await showGraph(r, compute.where);
   } catch (e) {
     status.graph = null;
     $('graph-summary').textContent = 'no graph';
     setStatus('no graph');
     throw e;
   }
+  if (compute.where === 'server') await showMotion(0);
+}
+
+async function showGraph(r, source) {
+  const s = r.summary;
+  status.graph = { ...counts(s), seconds: r.seconds, source };
+  status.gridPasses = r.gridPasses;
+  $('build-progress').style.width = '100%';
+  $('graph-summary').textContent = `${s.node_count} nodes, ${s.edge_count} edges (${s.transition_count} transitions) in ${r.seconds.toFixed(2)} s${r.where}`;
+  graphView.setGraph(s);
+  $('graph-note').textContent = `${s.node_count} nodes and ${s.edge_count} edges in the largest strongly connected component`;
+  try {  // the grid picture is a view: if it fails, the graph still stands
+    await gridView.setGrid(r.grid, s.clips.map((c) => c.name));
+  } catch (e) {
+    reportError(`distance grid: ${e.message ?? e}`);
+  }
+  resetLearning();
+  setStatus('graph ready');
 }
 
 const data = new DataPanel({
@@ -187,6 +182,8 @@ $('build-button').onclick = () => job('building', buildGraph);
 
 // ---- compute: in the browser | on the server --------------------------------------------------
 const api = new ServerApi();
+const browserCompute = new BrowserCompute(worker);
+const serverCompute = new ServerCompute(api, worker, () => $('server-dataset').value || 'walker');
 function setComputeMode(mode) {
   status.server.mode = mode;
   $(mode === 'server' ? 'compute-server' : 'compute-browser').checked = true;
@@ -215,68 +212,55 @@ for (const b of document.querySelectorAll('[data-preset]')) b.onclick = () => {
   replayRows.setRows(rows.length === 1 ? [[150, rows[0][1]]] : rows.map(([, d]) => [60, d]));
 };
 
+// The training spec in the core's dialect (params_json.hpp), the same for the worker and the server.
+const readSpec = () => ({ schedule: trainRows.text(), mode: $('t-mode').value, seed: Number($('t-seed').value),
+  max_steps: Number($('t-steps').value) });
+
 async function train() {
-  if (status.server.mode === 'server') return trainOnServer();
+  const compute = computeOn();
   if (!status.graph) throw new Error('build a motion graph first (Data → Build graph)');
-  const spec = { schedule: trainRows.text(), mode: $('t-mode').value, seed: Number($('t-seed').value), max_steps: Number($('t-steps').value) };
+  if (compute.where === 'server' && status.graph.source !== 'server')
+    throw new Error('build the graph on the server first (Compute: on the server, then Data → Build graph)');
+  const spec = readSpec();
   resetLearning();
-  $('cancel-button').disabled = false;
-  status.training = { done: 0, total: trainRows.total(), running: true, episodesPerSecond: 0 };
-  setStatus('training…');
+  const total = trainRows.total();
+  $('cancel-button').disabled = compute.where !== 'browser';  // a server job runs to its end
+  status.training = { done: 0, total, running: true, episodesPerSecond: 0, ...(compute.where === 'server' ? { where: 'server' } : {}) };
+  setStatus(compute.where === 'server' ? 'training on the server…' : 'training…');
+  let r;
   try {
-    const r = await worker.call('train', { spec, chunk: 250 }, (p) => {
-      curve.add(p.returns);
+    r = await compute.train(spec, (p) => {
+      if (p.returns) curve.add(p.returns);
       status.curvePoints = curve.points;
-      Object.assign(status.training, { done: p.done, total: p.total, episodesPerSecond: p.episodesPerSecond });
+      Object.assign(status.training, { done: p.done, total: p.total, episodesPerSecond: p.episodesPerSecond ?? 0 });
       $('train-progress').style.width = `${(100 * p.done) / p.total}%`;
-      $('train-note').textContent = `${p.done} / ${p.total} episodes · ${Math.round(p.episodesPerSecond)} episodes/s`;
-    });
-    status.hash = r.hash;
-    Object.assign(status.training, { running: false, seconds: r.seconds, cancelled: r.cancelled });
-    $('train-note').textContent = `${r.done} episodes in ${r.seconds.toFixed(2)} s (${Math.round(r.done / r.seconds)}/s) · Q-table ${r.hash}${r.cancelled ? ' · stopped' : ''}`;
-    setStatus('trained');
+      $('train-note').textContent = `${compute.where === 'server' ? 'server: ' : ''}${p.done} / ${p.total} episodes` +
+        (p.episodesPerSecond ? ` · ${Math.round(p.episodesPerSecond)} episodes/s` : '');
+    }, { total, graphId: status.server.graphId });
+  } catch (e) {
+    setStatus(compute.where === 'server' ? 'training on the server failed' : 'training failed');
+    throw e;
   } finally {
     $('cancel-button').disabled = true;
     if (status.training) status.training.running = false;
   }
-  await replay();
-}
-// The server trains (or finds) the policy; the Session here loads it and replays it. Its Q-table
-// hash is recomputed here from the loaded values, so the two hashes agree only if every bit came.
-async function trainOnServer() {
-  if (!status.server.graphId || status.graph?.source !== 'server')
-    throw new Error('build the graph on the server first (Compute: on the server, then Data → Build graph)');
-  const spec = { schedule: trainRows.text(), mode: $('t-mode').value, seed: Number($('t-seed').value),
-    params: { max_steps: Number($('t-steps').value) } };
-  resetLearning();
-  const total = trainRows.total();
-  status.training = { done: 0, total, running: true, episodesPerSecond: 0, where: 'server' };
-  setStatus('training on the server…');
-  const t0 = performance.now();
-  try {
-    const p = await api.trainPolicy(status.server.graphId, spec, (pr) => {
-      status.training.done = Math.round(pr.fraction * total);
-      $('train-progress').style.width = `${Math.round(pr.fraction * 100)}%`;
-      $('train-note').textContent = `server: ${pr.stage} ${Math.round(pr.fraction * 100)}%`;
-    });
-    const seconds = (performance.now() - t0) / 1000;
-    curve.add(p.policy.learning_curve);
-    status.curvePoints = curve.points;
-    const loaded = await worker.call('loadPolicy', { policy: p.policy });
-    Object.assign(status.server, { policyId: p.id, qHash: p.policy.q_hash });
-    status.hash = loaded.hash;
-    Object.assign(status.training, { done: p.policy.episodes, running: false, seconds, cancelled: false });
-    $('train-progress').style.width = '100%';
-    const same = loaded.hash === p.policy.q_hash;
-    $('train-note').textContent = `${p.policy.episodes} episodes on the server (${seconds.toFixed(2)} s with the download) · ` +
-      `Q-table here ${loaded.hash}, server ${p.policy.q_hash}${same ? ' (same bits)' : ' (DIFFERENT)'}`;
-    if (!same) reportError(`the loaded Q-table hash ${loaded.hash} differs from the server's ${p.policy.q_hash}`);
+  noteDeprecated(r.deprecated);
+  if (r.curve) curve.add(r.curve);
+  status.curvePoints = curve.points;
+  status.hash = r.q_hash;
+  Object.assign(status.training, { done: r.done, running: false, seconds: r.seconds, cancelled: r.cancelled });
+  $('train-progress').style.width = '100%';
+  if (compute.where === 'server') {
+    // The Q-table hash is recomputed here from the loaded values: equal only if every bit came.
+    Object.assign(status.server, { policyId: r.policyId, qHash: r.server_q_hash });
+    const same = r.q_hash === r.server_q_hash;
+    $('train-note').textContent = `${r.done} episodes on the server (${r.seconds.toFixed(2)} s with the download) · ` +
+      `Q-table here ${r.q_hash}, server ${r.server_q_hash}${same ? ' (same bits)' : ' (DIFFERENT)'}`;
+    if (!same) reportError(`the loaded Q-table hash ${r.q_hash} differs from the server's ${r.server_q_hash}`);
     setStatus('trained on the server');
-  } catch (e) {
-    setStatus('training on the server failed');
-    throw e;
-  } finally {
-    if (status.training) status.training.running = false;
+  } else {
+    $('train-note').textContent = `${r.done} episodes in ${r.seconds.toFixed(2)} s (${Math.round(r.done / r.seconds)}/s) · Q-table ${r.q_hash}${r.cancelled ? ' · stopped' : ''}`;
+    setStatus('trained');
   }
   await replay();
 }
@@ -285,8 +269,8 @@ $('cancel-button').onclick = () => worker.call('cancel');
 $('vi-button').onclick = () => job('value iteration', async () => {
   if (!status.graph) throw new Error('build a motion graph first (Data → Build graph)');
   const r = await worker.call('valueIteration');
-  status.hash = r.hash;
-  $('train-note').textContent = `value iteration (relative mode): ${r.iterations} sweeps, model mean reward ${r.mean_reward.toFixed(3)} · Q-table ${r.hash}`;
+  status.hash = r.q_hash;
+  $('train-note').textContent = `value iteration (relative mode): ${r.iterations} sweeps, model mean reward ${r.mean_reward.toFixed(3)} · Q-table ${r.q_hash}`;
   await replay();
 });
 
@@ -391,4 +375,4 @@ try {
   status.error = String(e?.message ?? e);
   reportError(e);
 }
-window.app = { worker, api, view, playback, curve, graphView, gridView, trainRows, replayRows, messages };
+window.app = { worker, api, browserCompute, serverCompute, view, playback, curve, graphView, gridView, trainRows, replayRows, messages };

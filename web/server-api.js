@@ -38,7 +38,7 @@ export class ServerApi {
     }
   }
 
-  // A POST that may answer 202 with a job: poll it until done, reporting {stage, progress}.
+  // A POST that may answer 202 with a job: poll it until done, reporting {stage, fraction}.
   async #finish(answer, onProgress) {
     if (answer.state === 'done') return answer.id;
     const statusPath = `/jobs/${answer.id}`;  // = answer.status_url without the /api prefix
@@ -54,15 +54,17 @@ export class ServerApi {
   // The graph, its summary and the grid picture its build painted (grid.png, grid.f32 and the
   // summary's grid fields: the shape the worker's gridImage gives in browser mode).
   async buildGraph(datasets, params, onProgress) {
-    const id = await this.#finish(await this.post('/graphs', { datasets, params }), onProgress);
+    const answer = await this.post('/graphs', { datasets, params });
+    const id = await this.#finish(answer, onProgress);
     const [summary, bytes, png, distances] = await Promise.all([this.json(`/graphs/${id}`), this.bytes(`/graphs/${id}/graph`),
       this.bytes(`/graphs/${id}/grid.png`), this.bytes(`/graphs/${id}/grid.f32`)]);
     const grid = { ...summary.grid, png: new Uint8Array(png), distances: new Float32Array(distances) };
-    return { id, summary, bytes, grid };
+    return { id, summary, bytes, grid, deprecated: answer.deprecated ?? [] };
   }
 
   async trainPolicy(graphId, spec, onProgress) {
-    const id = await this.#finish(await this.post(`/graphs/${graphId}/policies`, spec), onProgress);
-    return { id, policy: await this.json(`/policies/${id}`) };
+    const answer = await this.post(`/graphs/${graphId}/policies`, spec);
+    const id = await this.#finish(answer, onProgress);
+    return { id, policy: await this.json(`/policies/${id}`), deprecated: answer.deprecated ?? [] };
   }
 }

@@ -34,16 +34,9 @@ function transferables(value, out = []) {
   return out;
 }
 
-// What the graph and grid panels draw of the session's current graph. The grid picture is the
-// one the build painted from its own grid pass (a graph loaded from the server has none here:
-// the page shows the server's). gridPasses: how many grid passes this module has made.
-function graphViews(summary, seconds, withGrid) {
-  const view = check(session.graphView());
-  // The grid image is a view: if it fails, the graph still stands.
-  let grid = null, gridError = null;
-  if (withGrid) try { grid = check(session.gridImage()); } catch (e) { gridError = String(e.message ?? e); }
-  return { summary, view, grid, gridError, seconds, gridPasses: self.Module.gridPasses() };
-}
+// gridPasses: how many grid passes this module has made (one per buildGraph; the picture comes
+// from the build's own pass, and a graph loaded from the server costs none).
+const gridPasses = () => self.Module.gridPasses();
 
 const yieldToEvents = () => new Promise((r) => setTimeout(r, 0));
 const now = () => performance.now();
@@ -62,16 +55,16 @@ const commands = {
   async motionFrames({ index }) {
     return check(session.motionFrames(index));
   },
+  // The summary (nodes and edges for the graph view) and the grid picture the build painted.
   async buildGraph({ params }, progress) {
-    const t0 = now();
     const summary = check(session.buildGraph(JSON.stringify(params ?? {}), (stage, fraction) => progress({ stage, fraction })));
-    return graphViews(summary, (now() - t0) / 1000, true);
+    return { summary, grid: check(session.gridImage()), gridPasses: gridPasses() };
   },
-  // A graph built by mograph-server (graph_io binary from GET /api/graphs/{id}/graph).
+  // A graph built by mograph-server (graph_io binary from GET /api/graphs/{id}/graph): no picture
+  // here, the page shows the server's.
   async loadGraph({ bytes, name }) {
-    const t0 = now();
     const summary = check(session.loadGraph(new Uint8Array(bytes), name ?? 'server graph'));
-    return { ...graphViews(summary, (now() - t0) / 1000, false), motions: check(session.motions()) };
+    return { summary, motions: check(session.motions()), gridPasses: gridPasses() };
   },
   // A policy trained by mograph-server (GET /api/policies/{id}); replays then run here on it.
   async loadPolicy({ policy }) {
@@ -93,7 +86,8 @@ const commands = {
       if (cancelRequested) break;
       await yieldToEvents();
     }
-    return { done, total, seconds: (now() - t0) / 1000, hash: session.qHash(), cancelled: done < total };
+    return { done, total, seconds: (now() - t0) / 1000, q_hash: session.qHash(), cancelled: done < total,
+      deprecated: start.deprecated ?? [] };
   },
   async valueIteration() {
     return check(session.valueIteration());

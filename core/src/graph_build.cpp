@@ -9,6 +9,7 @@
 #include "mograph/detmath.hpp"
 #include "mograph/error.hpp"
 #include "mograph/kinematics.hpp"
+#include "mograph/params_json.hpp"
 #include "mograph/point_clouds.hpp"
 #include "mograph/scc.hpp"
 
@@ -21,19 +22,6 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 std::string clip_label(const Motion& m, size_t c) {
     return "clip " + std::to_string(c) + " ('" + m.name + "')";
-}
-
-void check_params(const GraphParams& p) {
-    auto positive = [](double v) { return std::isfinite(v) && v > 0; };
-    if (!positive(p.fps)) throw InputError("graph: fps must be a positive number");
-    if (!positive(p.window_seconds)) throw InputError("graph: the window must be a positive number of seconds");
-    if (!std::isfinite(p.blend_seconds) || p.blend_seconds < 0)
-        throw InputError("graph: the blend length must be 0 (= the window) or a positive number of seconds");
-    if (!std::isfinite(p.ratio) || p.ratio <= 0 || p.ratio > 1)
-        throw InputError("graph: the selection ratio must be in (0, 1]");
-    if (!std::isfinite(p.threshold) || p.threshold < 0)
-        throw InputError("graph: the threshold must be 0 (none) or a positive distance");
-    if (p.min_clip_gap_frames < 0) throw InputError("graph: the minimum same-clip gap must not be negative");
 }
 
 void check_clip(const Motion& m, size_t c, const Motion& first) {

@@ -6,6 +6,7 @@
 
 #include "mograph/error.hpp"
 #include "mograph/limits.hpp"
+#include "mograph/params_json.hpp"
 
 namespace mograph {
 
@@ -19,7 +20,6 @@ const char* channel_name(Channel c) {
     static const char* names[] = {"Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation"};
     return names[int(c)];
 }
-const char* kind_name(EdgeKind k) { return k == EdgeKind::Original ? "original" : "transition"; }
 
 [[noreturn]] void fail(const std::string& name, const std::string& field, const std::string& reason) {
     throw ParseError(name, 0, field + ": " + reason);
@@ -126,17 +126,10 @@ void validate_graph(const MotionGraph& g, const std::string& name) {
 
 // ---------------------------------------------------------------- JSON
 namespace {
-json params_json(const GraphParams& p) {
-    return {{"fps", p.fps}, {"window_seconds", p.window_seconds}, {"blend_seconds", p.blend_seconds},
-            {"ratio", p.ratio}, {"threshold", p.threshold}, {"min_clip_gap_frames", p.min_clip_gap_frames}};
-}
-
-json edge_json(const GraphEdge& e, bool full) {
-    json j = {{"from", e.from}, {"to", e.to}, {"kind", kind_name(e.kind)}, {"clip_a", e.clip_a},
-              {"a_first", e.a_first}, {"a_last", e.a_last}, {"clip_b", e.clip_b}, {"b_first", e.b_first},
-              {"b_last", e.b_last}, {"frames", e.frames}, {"duration", e.duration}, {"dx", e.dx},
-              {"dz", e.dz}, {"dyaw", e.dyaw}, {"distance", e.distance}};
-    if (full) j["align"] = {e.align.theta, e.align.x0, e.align.z0};
+// A graph file's edge: the summary's fields (params_json.hpp) and the alignment.
+json file_edge_json(const GraphEdge& e) {
+    json j = edge_json(e);
+    j["align"] = {e.align.theta, e.align.x0, e.align.z0};
     return j;
 }
 
@@ -183,7 +176,7 @@ std::string graph_to_json(const MotionGraph& g) {
     json root;
     root["format"] = kJsonFormat;
     root["version"] = MotionGraph::kFormatVersion;
-    root["params"] = params_json(g.params);
+    root["params"] = graph_params_json(g.params);
     json clips = json::array();
     for (const Motion& m : g.clips) {
         json c;
@@ -218,7 +211,7 @@ std::string graph_to_json(const MotionGraph& g) {
     for (auto& v : g.nodes) nodes.push_back({v.clip, v.frame});
     root["nodes"] = std::move(nodes);
     json edges = json::array();
-    for (auto& e : g.edges) edges.push_back(edge_json(e, true));
+    for (auto& e : g.edges) edges.push_back(file_edge_json(e));
     root["edges"] = std::move(edges);
     return root.dump();
 }
@@ -345,22 +338,6 @@ MotionGraph graph_from_json(std::string_view text, const std::string& name) {
     validate_graph(g, name);
     g.rebuild_adjacency();
     return g;
-}
-
-nlohmann::json graph_summary_json(const MotionGraph& g) {
-    json root;
-    root["version"] = MotionGraph::kFormatVersion;
-    root["params"] = params_json(g.params);
-    json clips = json::array();
-    for (auto& m : g.clips) clips.push_back({{"name", m.name}, {"frames", m.frames()}, {"fps", m.fps}});
-    root["clips"] = clips;
-    json nodes = json::array();
-    for (auto& v : g.nodes) nodes.push_back({{"clip", v.clip}, {"frame", v.frame}});
-    root["nodes"] = nodes;
-    json edges = json::array();
-    for (auto& e : g.edges) edges.push_back(edge_json(e, false));
-    root["edges"] = edges;
-    return root;
 }
 
 // ---------------------------------------------------------------- binary

@@ -1,9 +1,256 @@
-// The JSON dialect of params_json.hpp.
+// The JSON dialect of params_json.hpp: one reader and one writer per parameter set.
 #include "mograph/params_json.hpp"
+
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "mograph/error.hpp"
+#include "mograph/limits.hpp"
 
 namespace mograph {
 
 using nlohmann::json;
+
+namespace {
+
+// Reads the fields of one JSON object, naming each as "where.key" in errors. Old spellings are
+// accepted through renamed(); no_others() refuses whatever was not read.
+class Fields {
+public:
+    Fields(const json& obj, std::string where, Deprecations* deprecated)
+        : obj_(obj), where_(std::move(where)), deprecated_(deprecated) {
+        if (!obj.is_object()) throw InputError((where_.empty() ? std::string("the request") : where_) + " must be a JSON object");
+    }
+    Fields& renamed(const std::string& old_key, const std::string& key) {
+        old_[key] = old_key;
+        return *this;
+    }
+    double number(const std::string& key, double fallback) {
+        const json* v = find(key);
+        if (!v) return fallback;
+        if (!v->is_number()) throw InputError(path(key) + " must be a number");
+        return v->get<double>();
+    }
+    long whole(const std::string& key, long fallback) {
+        const json* v = find(key);
+        if (!v) return fallback;
+        const double d = v->is_number() ? v->get<double>() : NAN;
+        if (!v->is_number_integer() && !(std::isfinite(d) && d == std::floor(d)))
+            throw InputError(path(key) + " must be a whole number");
+        if (!(std::abs(d) <= 1e15)) throw InputError(path(key) + " is out of range");
+        return v->is_number_integer() ? v->get<long>() : long(d);
+    }
+    uint64_t unsigned_whole(const std::string& key, uint64_t fallback) {
+        const json* v = find(key);
+        if (!v) return fallback;
+        if (!v->is_number_unsigned() && !(v->is_number_integer() && v->get<long long>() >= 0))
+            throw InputError(path(key) + " must be a non-negative whole number");
+        return v->get<uint64_t>();
+    }
+    bool flag(const std::string& key, bool fallback) {
+        const json* v = find(key);
+        if (!v) return fallback;
+        if (!v->is_boolean()) throw InputError(path(key) + " must be true or false");
+        return v->get<bool>();
+    }
+    std::string text(const std::string& key, const std::string& fallback) {
+        const json* v = find(key);
+        if (!v) return fallback;
+        if (!v->is_string()) throw InputError(path(key) + " must be a string");
+        return v->get<std::string>();
+    }
+    void no_others() const {
+        for (auto it = obj_.begin(); it != obj_.end(); ++it)
+            if (!read_.count(it.key())) {
+                std::string list;
+                for (const auto& k : names_) list += (list.empty() ? "" : ", ") + k;
+                throw InputError("unknown field " + path(it.key()) + " (expected " + list + ")");
+            }
+    }
+
+private:
+    // The value under `key` (or its old spelling, noted as deprecated); null counts as absent.
+    const json* find(const std::string& key) {
+        names_.insert(key);
+        read_.insert(key);
+        const json* v = present(key);
+        auto old = old_.find(key);
+        if (old == old_.end()) return v;
+        read_.insert(old->second);
+        const json* o = present(old->second);
+        if (o && v) throw InputError("give " + path(key) + " or its old name " + path(old->second) + ", not both");
+        if (o && deprecated_) deprecated_->push_back("'" + old->second + "' is now '" + key + "'");
+        return o ? o : v;
+    }
+    const json* present(const std::string& key) const {
+        auto it = obj_.find(key);
+        return it == obj_.end() || it->is_null() ? nullptr : &*it;
+    }
+    std::string path(const std::string& key) const { return where_.empty() ? key : where_ + "." + key; }
+
+    const json& obj_;
+    std::string where_;
+    Deprecations* deprecated_;
+    std::map<std::string, std::string> old_;  // key -> its old spelling
+    std::set<std::string> read_, names_;      // every key looked at / the current names
+};
+
+void read_graph_params(Fields& f, GraphParams& p) {
+    f.renamed("window", "window_seconds").renamed("blend", "blend_seconds");
+    p.fps = f.number("fps", p.fps);
+    p.window_seconds = f.number("window_seconds", p.window_seconds);
+    p.blend_seconds = f.number("blend_seconds", p.blend_seconds);
+    p.ratio = f.number("ratio", p.ratio);
+    p.threshold = f.number("threshold", p.threshold);
+    const long gap = f.whole("min_clip_gap_frames", p.min_clip_gap_frames);
+    p.min_clip_gap_frames = gap < 0 ? -1 : gap > 1000000 ? 1000001 : int(gap);  // check_params names the range
+}
+
+void read_load_options(Fields& f, LoadOptions& o) {
+    o.drop_tpose = f.flag("drop_tpose", o.drop_tpose);
+    o.bvh_unit_scale = f.number("bvh_unit_scale", o.bvh_unit_scale);
+    o.amc_fps = f.number("amc_fps", o.amc_fps);
+}
+
+void check_range(bool ok, const std::string& sentence) {
+    if (!ok) throw InputError(sentence);
+}
+
+// The server's old training request nested the learner's fields under "params": lift them to
+// the top level (a field given in both places is refused).
+json flattened_spec(const json& spec, Deprecations* deprecated) {
+    if (!spec.is_object() || !spec.contains("params")) return spec;
+    const json& inner = spec["params"];
+    if (!inner.is_object()) throw InputError("params must be a JSON object (better: give its fields at the top level)");
+    json flat = spec;
+    flat.erase("params");
+    for (auto it = inner.begin(); it != inner.end(); ++it) {
+        if (flat.contains(it.key())) throw InputError("give " + it.key() + " at the top level or in params, not both");
+        flat[it.key()] = *it;
+    }
+    if (deprecated) deprecated->push_back("'params' is gone: give its fields (max_steps, mu, ...) at the top level of the training spec");
+    return flat;
+}
+
+}  // namespace
+
+// ---- range checks ------------------------------------------------------------------------------
+
+void check_params(const GraphParams& p) {
+    check_range(p.fps > 0 && p.fps <= 1000, "params.fps must be in (0, 1000]");
+    check_range(p.window_seconds > 0 && p.window_seconds <= 10, "params.window_seconds must be in (0, 10] seconds");
+    check_range(p.blend_seconds >= 0 && p.blend_seconds <= 10,
+                "params.blend_seconds must be in [0, 10] seconds (0 = the window)");
+    check_range(p.ratio > 0 && p.ratio <= 1, "params.ratio must be in (0, 1]");
+    check_range(std::isfinite(p.threshold) && p.threshold >= 0, "params.threshold must be >= 0 (0 = none)");
+    check_range(p.min_clip_gap_frames >= 0 && p.min_clip_gap_frames <= 1000000,
+                "params.min_clip_gap_frames must be in [0, 1000000] (0 = the window)");
+}
+
+void check_params(const LoadOptions& o) {
+    check_range(std::isfinite(o.bvh_unit_scale) && o.bvh_unit_scale >= 0, "params.bvh_unit_scale must be >= 0 (0 = detect)");
+    check_range(o.amc_fps > 0 && o.amc_fps <= 10000, "params.amc_fps must be in (0, 10000]");
+}
+
+void check_params(const TrainingSpec& t) {
+    check_range(!t.schedule.segments.empty(), "the training schedule has no segments");
+    for (const auto& s : t.schedule.segments)
+        check_range(s.unit == SegmentUnit::Episodes, "a training schedule counts episodes, not steps or seconds");
+    check_range(t.schedule.total() <= double(limits().max_episodes),
+                "the training schedule has more than " + std::to_string(limits().max_episodes) +
+                    " episodes (limits().max_episodes)");
+    if (t.env.mode == StateMode::Relative)
+        check_range(t.env.bins >= 2 && t.env.bins <= 4096, "bins must be in [2, 4096]");
+    check_q_params(t.q);
+    check_range(t.schedule.total() * t.q.max_steps <= 2e9, "episodes x max_steps is too large for one training job");
+}
+
+// ---- readers -----------------------------------------------------------------------------------
+
+GraphParams graph_params_from_json(const json& params, Deprecations* deprecated) {
+    Fields f(params, "params", deprecated);
+    GraphParams p;
+    read_graph_params(f, p);
+    f.no_others();
+    check_params(p);
+    return p;
+}
+
+LoadOptions load_options_from_json(const json& options) {
+    Fields f(options, "options", nullptr);
+    LoadOptions o;
+    read_load_options(f, o);
+    f.no_others();
+    check_params(o);
+    return o;
+}
+
+GraphRequest graph_request_from_json(const json& params, Deprecations* deprecated) {
+    Fields f(params, "params", deprecated);
+    GraphRequest r;
+    read_graph_params(f, r.graph);
+    read_load_options(f, r.load);
+    f.no_others();
+    check_params(r.graph);
+    check_params(r.load);
+    return r;
+}
+
+TrainingSpec training_spec_from_json(const json& spec, Deprecations* deprecated) {
+    const json flat = flattened_spec(spec, deprecated);
+    for (const char* reserved : {"start", "seeds"})
+        if (flat.is_object() && flat.contains(reserved))
+            throw InputError(std::string("'") + reserved + "' is reserved for the start-state options, which this build does not read yet");
+    Fields f(flat, "", deprecated);
+    f.renamed("learning_rate", "mu");
+    TrainingSpec t;
+    const std::string schedule = f.text("schedule", "exp1");
+    const long episodes = f.whole("episodes", 0);
+    t.env.mode = parse_mode(f.text("mode", "paper"));
+    t.env.bins = int(std::max(-1L, std::min(f.whole("bins", t.env.bins), 1L << 20)));
+    t.env.reward_joint = f.text("reward_joint", t.env.reward_joint);
+    t.q.seed = f.unsigned_whole("seed", t.q.seed);
+    t.q.max_steps = int(std::max(-1L, std::min(f.whole("max_steps", t.q.max_steps), 1L << 30)));
+    t.q.mu = f.number("mu", t.q.mu);
+    t.q.gamma = f.number("gamma", t.q.gamma);
+    t.q.epsilon = f.number("epsilon", t.q.epsilon);
+    t.q.gamma_per_second = f.flag("gamma_per_second", t.q.gamma_per_second);
+    f.no_others();
+    check_range(episodes >= 0 && episodes <= limits().max_episodes,
+                "episodes must be in [0, " + std::to_string(limits().max_episodes) + "] (0 = the schedule's own)");
+    t.schedule = parse_training_schedule(schedule);
+    if (episodes > 0) t.schedule = scaled_to(t.schedule, episodes);
+    t.q = resolved(t.q, t.env.mode);  // the mode's mu and epsilon, so equal requests write equal JSON
+    check_params(t);
+    return t;
+}
+
+// ---- writers -----------------------------------------------------------------------------------
+
+json graph_params_json(const GraphParams& p) {
+    return {{"fps", p.fps}, {"window_seconds", p.window_seconds}, {"blend_seconds", p.blend_seconds},
+            {"ratio", p.ratio}, {"threshold", p.threshold}, {"min_clip_gap_frames", p.min_clip_gap_frames}};
+}
+
+json load_options_json(const LoadOptions& o) {
+    return {{"drop_tpose", o.drop_tpose}, {"bvh_unit_scale", o.bvh_unit_scale}, {"amc_fps", o.amc_fps}};
+}
+
+json graph_request_json(const GraphRequest& r) {
+    json j = graph_params_json(r.graph);
+    j.update(load_options_json(r.load));
+    return j;
+}
+
+json training_spec_json(const TrainingSpec& t) {
+    json j = {{"schedule", t.schedule.text()}, {"mode", mode_name(t.env.mode)}, {"seed", t.q.seed},
+              {"max_steps", t.q.max_steps}, {"mu", t.q.mu}, {"gamma", t.q.gamma}, {"epsilon", t.q.epsilon},
+              {"gamma_per_second", t.q.gamma_per_second}};
+    if (t.env.mode == StateMode::Relative) j["bins"] = t.env.bins;  // paper mode has no bins
+    if (!t.env.reward_joint.empty()) j["reward_joint"] = t.env.reward_joint;
+    return j;
+}
 
 json report_json(const GraphBuildReport& r) {
     json stages = json::object();
@@ -22,6 +269,33 @@ json grid_json(const GridImage& g) {
     return {{"width", g.width}, {"height", g.height}, {"block", g.block}, {"window_frames", g.window},
             {"grey_scale", g.grey_scale}, {"local_minima", g.local_minima}, {"selected", g.selected},
             {"offset", g.offset}};
+}
+
+json edge_json(const GraphEdge& e) {
+    return {{"from", e.from}, {"to", e.to}, {"kind", e.kind == EdgeKind::Original ? "original" : "transition"},
+            {"clip_a", e.clip_a}, {"a_first", e.a_first}, {"a_last", e.a_last}, {"clip_b", e.clip_b},
+            {"b_first", e.b_first}, {"b_last", e.b_last}, {"frames", e.frames}, {"duration", e.duration},
+            {"dx", e.dx}, {"dz", e.dz}, {"dyaw", e.dyaw}, {"distance", e.distance}};
+}
+
+json graph_summary_json(const MotionGraph& g, const GraphBuildReport* report, const GridImage* grid) {
+    json clips = json::array(), nodes = json::array(), edges = json::array();
+    for (const Motion& m : g.clips) clips.push_back({{"name", m.name}, {"frames", m.frames()}, {"fps", m.fps}});
+    for (const GraphNode& v : g.nodes) nodes.push_back({{"clip", v.clip}, {"frame", v.frame}});
+    int transitions = 0;
+    long original_frames = 0;
+    for (const GraphEdge& e : g.edges) {
+        edges.push_back(edge_json(e));
+        if (e.kind == EdgeKind::Transition) ++transitions;
+        else original_frames += e.a_last - e.a_first;
+    }
+    json j = {{"version", MotionGraph::kFormatVersion}, {"params", graph_params_json(g.params)},
+              {"node_count", g.node_count()}, {"edge_count", g.edge_count()}, {"transition_count", transitions},
+              {"clip_count", int(g.clips.size())}, {"frames_in_original_edges", original_frames},
+              {"clips", clips}, {"nodes", nodes}, {"edges", edges}};
+    if (report) j["report"] = report_json(*report);
+    if (grid) j["grid"] = grid_json(*grid);
+    return j;
 }
 
 }  // namespace mograph

@@ -65,7 +65,7 @@ test('the page loads with a WebGL context and the walker, graph and grid', async
   assert.ok(s.ready, 'appStatus.ready');
   assert.ok(s.webgl >= 1, `webgl ${s.webgl}`);
   assert.equal(s.motions[0].name, 'walker');
-  assert.ok(s.graph && s.graph.nodes > 0, `graph ${JSON.stringify(s.graph)}`);
+  assert.ok(s.graph && s.graph.node_count > 0, `graph ${JSON.stringify(s.graph)}`);
   // One grid pass for the one build at start: the grid panel shows the build's own picture.
   assert.equal(s.browserBuilds, 1);
   assert.equal(s.gridPasses, 1, `grid passes ${s.gridPasses} for ${s.browserBuilds} build(s)`);
@@ -192,7 +192,7 @@ test('uploading a real ASF + AMC from ../shared/mocap works', async (t) => {
   assert.equal(s.errors, errorsBefore, `error: ${s.lastError}`);
   assert.equal(s.motions.length, 1);
   assert.equal(s.motions[0].frames, 471);
-  assert.ok(s.graph && s.graph.nodes > 2, `graph ${JSON.stringify(s.graph)}`);
+  assert.ok(s.graph && s.graph.node_count > 2, `graph ${JSON.stringify(s.graph)}`);
   await page.waitForTimeout(500);
   await page.screenshot({ path: `${shots}/amc-page.png`, fullPage: true });
   await page.locator('#view-panel').screenshot({ path: `${shots}/amc-view3d.png` });

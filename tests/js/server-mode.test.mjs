@@ -85,8 +85,9 @@ test('server mode: build the walker graph and train exp 1 on the server, replay 
   assert.equal(s.errors, 0, `error: ${s.lastError}`);
   const summary = await getJson(`/api/graphs/${s.server.graphId}`);
   assert.equal(s.graph.source, 'server');
-  assert.equal(s.graph.nodes, summary.node_count, 'the loaded graph has the server summary\'s nodes');
-  assert.equal(s.graph.edges, summary.edge_count);
+  assert.equal(s.graph.node_count, summary.node_count, 'the page shows the server summary\'s counts');
+  assert.equal(s.graph.edge_count, summary.edge_count);
+  assert.deepEqual(s.server.summary, { node_count: summary.node_count, edge_count: summary.edge_count, transition_count: summary.transition_count });
   assert.ok(summary.node_count > 10, `node_count ${summary.node_count}`);
   const health1 = await getJson('/api/health');
   assert.equal(health1.graph_builds, health0.graph_builds + 1, 'the graph was built on the server');

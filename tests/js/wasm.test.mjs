@@ -11,7 +11,7 @@ import { loadWasm, mocap, ok, repoRoot } from './load-wasm.mjs';
 const M = await loadWasm();
 
 // The walker's graph parameters used by every test here and by the CLI comparison.
-const PARAMS = { fps: 30, window: 1 / 3, ratio: 0.2 };
+const PARAMS = { fps: 30, window_seconds: 1 / 3, ratio: 0.2 };
 
 function frameStats(f) {  // bone lengths over frames: max relative change, and the root's path
   const J = f.joints;
@@ -84,7 +84,8 @@ test('walker: build a graph, train exp 1, replay walks toward +x; same seed same
   ok(a.loadWalker());
   const spec = { schedule: 'exp1', episodes: 2000, mode: 'paper', seed: 7 };
   const A = buildAndTrain(a, spec);
-  assert.ok(A.summary.nodes > 10 && A.summary.edges > A.summary.nodes, JSON.stringify(A.summary));
+  assert.ok(A.summary.node_count > 10 && A.summary.edge_count > A.summary.node_count, JSON.stringify(A.summary.report));
+  assert.equal(A.summary.nodes.length, A.summary.node_count, 'the summary holds the graph view\'s nodes');
   assert.ok(A.progress.length > 0, 'the graph build reports progress');
   assert.equal(A.start.episodes, 2000);
   assert.equal(A.curve.length, 2000);
@@ -137,6 +138,23 @@ test('one grid pass per graph build: the picture comes from the build itself', (
   t.delete();
 });
 
+test('old parameter names still work, with a deprecation line; the new ones give none', () => {
+  const s = new M.Session();
+  ok(s.loadWalker());
+  const now = ok(s.buildGraph(JSON.stringify({ window_seconds: 0.4, blend_seconds: 0.3 }), null));
+  const old = ok(s.buildGraph(JSON.stringify({ window: 0.4, blend: 0.3 }), null));
+  assert.equal(now.deprecated, undefined);
+  assert.deepEqual(old.deprecated, ["'window' is now 'window_seconds'", "'blend' is now 'blend_seconds'"]);
+  assert.deepEqual(old.params, now.params);
+  assert.equal(old.report.window_frames, 12);  // 0.4 s at 30 fps
+  assert.equal(old.edge_count, now.edge_count);
+  assert.match(s.buildGraph(JSON.stringify({ speed: 2 }), null).error, /unknown field params\.speed/);
+  const t = ok(s.startTraining(JSON.stringify({ schedule: '100:+x', learning_rate: 0.3 })));
+  assert.deepEqual(t.deprecated, ["'learning_rate' is now 'mu'"]);
+  assert.equal(ok(s.startTraining(JSON.stringify({ schedule: '100:+x', mu: 0.3 }))).deprecated, undefined);
+  s.delete();
+});
+
 test('walker: steering with the relative-mode policy walks where it is told', () => {
   const s = new M.Session();
   ok(s.loadWalker());
@@ -168,7 +186,7 @@ test('real data: ASF + AMC of CMU subject 16 loads, builds a graph and trains', 
   assert.equal(r.motions[0].frames, 471);  // SOURCES.md: 16_15.amc has 471 frames at 120 Hz
   assert.equal(r.motions[0].fps, 120);
   const { summary, curve } = buildAndTrain(s, { schedule: 'exp1', episodes: 500, seed: 1 });
-  assert.ok(summary.nodes > 2, JSON.stringify(summary));
+  assert.ok(summary.node_count > 2, JSON.stringify(summary.report));
   assert.equal(curve.length, 500);
   s.delete();
 });
@@ -189,7 +207,7 @@ test('real data: a CMU C3D loads as markers (drawn as points) and builds a graph
   for (let j = 1; j < f.joints; j++) { top = Math.max(top, f.xyz[j * 3 + 1]); low = Math.min(low, f.xyz[j * 3 + 1]); }
   assert.ok(top - low > 1.4 && top - low < 2.2, `height ${top - low}`);
   const g = ok(s.buildGraph('{}', null));
-  assert.ok(g.nodes > 2, JSON.stringify(g));
+  assert.ok(g.node_count > 2, JSON.stringify(g.report));
   s.delete();
 });
 

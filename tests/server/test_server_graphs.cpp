@@ -66,6 +66,11 @@ TEST_F(ServerGraphs, SummaryMatchesTheStoredGraph) {
     EXPECT_EQ(s["nodes"].size(), size_t(mg.node_count()));
     EXPECT_EQ(s["clip_count"], 1);
     EXPECT_EQ(mg.clips.size(), 1u);
+    // The request as normalized (params_json.hpp's dialect, every default filled in).
+    EXPECT_EQ(s["request"]["window_seconds"], 1.0 / 3.0);
+    EXPECT_EQ(s["request"]["blend_seconds"], 0.0);
+    EXPECT_EQ(s["request"]["amc_fps"], 120.0);
+    EXPECT_EQ(s["params"]["window_seconds"], mg.params.window_seconds);
     // ETag revalidation.
     auto again = c.Get(("/api/graphs/" + graph_id).c_str(), {{"If-None-Match", r->get_header_value("ETag")}});
     EXPECT_EQ(again->status, 304);
@@ -172,7 +177,7 @@ TEST_F(ServerGraphs, MotionIsTheViewerFrameLayoutOfTheGraphClip) {
 
 TEST_F(ServerGraphs, PolicyTrainsOnceAndRollsOut) {
     auto c = server->client();
-    const std::string body = R"({"schedule": "300:+x,300:+z", "mode": "paper", "seed": 3, "params": {"max_steps": 30}})";
+    const std::string body = R"({"schedule": "300:+x,300:+z", "mode": "paper", "seed": 3, "max_steps": 30})";
     std::string path = "/api/graphs/" + graph_id + "/policies";
     auto r = c.Post(path.c_str(), body, "application/json");
     ASSERT_TRUE(r);
@@ -191,11 +196,11 @@ TEST_F(ServerGraphs, PolicyTrainsOnceAndRollsOut) {
     ASSERT_EQ(pj["greedy"].size(), 2u);                   // two directions
     EXPECT_EQ(pj["greedy"][0].size(), size_t(pol.nodes));
     // Same request (schedule spelled differently) -> same id, no second training.
-    auto again = c.Post(path.c_str(), R"({"schedule": "300:x,300:+z", "seed": 3, "params": {"max_steps": 30}})", "application/json");
+    auto again = c.Post(path.c_str(), R"({"schedule": "300:x,300:+z", "seed": 3, "max_steps": 30})", "application/json");
     EXPECT_EQ(again->status, 200);
     EXPECT_EQ(json::parse(again->body)["id"], pid);
     // Training is deterministic: a different seed is a different policy (id).
-    auto other = c.Post(path.c_str(), R"({"schedule": "300:+x,300:+z", "seed": 4, "params": {"max_steps": 30}})", "application/json");
+    auto other = c.Post(path.c_str(), R"({"schedule": "300:+x,300:+z", "seed": 4, "max_steps": 30})", "application/json");
     EXPECT_NE(json::parse(other->body)["id"], pid);
 
     auto ro = c.Get(("/api/policies/" + pid + "/rollout?schedule=20:%2Bx,20:%2Bz").c_str());
@@ -212,12 +217,51 @@ TEST_F(ServerGraphs, PolicyTrainsOnceAndRollsOut) {
     EXPECT_EQ(c.Get(("/api/policies/" + pid + "/rollout?schedule=20:-x").c_str())->status, 400);  // not trained on -x
 }
 
+// The old parameter names still work for one release: the same normalized request (so the same
+// content id), with a deprecation line in the reply; the new names give none.
+TEST_F(ServerGraphs, OldParameterNamesGetTheSameIdAndADeprecationLine) {
+    auto c = server->client();
+    for (const char* key : {"window", "window_seconds"}) {
+        json body = {{"datasets", {"walker"}}, {"params", {{key, 1.0 / 3.0}, {"blend", 0.0}}}};
+        auto r = c.Post("/api/graphs", body.dump(), "application/json");
+        ASSERT_EQ(r->status, 200) << r->body;  // stored already: the fixture's graph
+        json j = json::parse(r->body);
+        EXPECT_EQ(j["id"], graph_id) << key;
+        json want = std::string(key) == "window" ? json({"'window' is now 'window_seconds'", "'blend' is now 'blend_seconds'"})
+                                                 : json({"'blend' is now 'blend_seconds'"});
+        EXPECT_EQ(j["deprecated"], want) << key;
+    }
+    EXPECT_FALSE(json::parse(c.Post("/api/graphs", R"({"datasets": ["walker"], "params": {"window_seconds": 0.3333333333333333}})",
+                                    "application/json")->body).contains("deprecated"));
+    EXPECT_EQ(c.Post("/api/graphs", R"({"datasets": ["walker"], "params": {"window": 0.3, "window_seconds": 0.3}})", "application/json")->status, 400);
+
+    // The training spec: flat with mu, or the old nested params with learning_rate.
+    const std::string path = "/api/graphs/" + graph_id + "/policies";
+    auto flat = c.Post(path.c_str(), R"({"schedule": "100:+x", "seed": 5, "max_steps": 20, "mu": 0.2})", "application/json");
+    ASSERT_TRUE(flat->status == 200 || flat->status == 202) << flat->body;
+    json f = json::parse(flat->body);
+    EXPECT_FALSE(f.contains("deprecated"));
+    auto nested = c.Post(path.c_str(), R"({"schedule": "100:+x", "seed": 5, "params": {"max_steps": 20, "learning_rate": 0.2}})", "application/json");
+    ASSERT_TRUE(nested->status == 200 || nested->status == 202) << nested->body;
+    json n = json::parse(nested->body);
+    EXPECT_EQ(n["id"], f["id"]);
+    ASSERT_EQ(n["deprecated"].size(), 2u) << n.dump();
+    EXPECT_NE(n["deprecated"][0].get<std::string>().find("'params' is gone"), std::string::npos);
+    EXPECT_EQ(n["deprecated"][1], "'learning_rate' is now 'mu'");
+    ASSERT_EQ(wait_job(c, f["id"])["state"], "done");
+    json stored = body_json(c.Get(("/api/policies/" + f["id"].get<std::string>()).c_str()));
+    EXPECT_EQ(stored["request"]["mu"], 0.2);
+    EXPECT_EQ(stored["request"]["max_steps"], 20);
+    EXPECT_FALSE(stored["request"].contains("params"));
+}
+
 TEST_F(ServerGraphs, BadPolicyRequestsAre400) {
     auto c = server->client();
     std::string path = "/api/graphs/" + graph_id + "/policies";
     for (const char* body : {"{", R"({"schedule": 5})", R"({"schedule": "10:+q"})", R"({"mode": "sideways"})",
                              R"({"params": {"gamma": 1.5}})", R"({"params": {"gamma": "x"}})", R"({"seed": -1})",
-                             R"({"params": {"episodes": 0.5}})", R"({"unknown": 1})"}) {
+                             R"({"params": {"episodes": 0.5}})", R"({"episodes": 0.5})", R"({"unknown": 1})",
+                             R"({"mu": 0.1, "learning_rate": 0.1})", R"({"start": "fixed:0"})"}) {
         auto r = c.Post(path.c_str(), body, "application/json");
         ASSERT_TRUE(r);
         EXPECT_EQ(r->status, 400) << body << " -> " << r->body;
@@ -245,7 +289,7 @@ TEST_F(ServerGraphs, UploadedBvhBuildsItsOwnGraph) {
 TEST_F(ServerGraphs, RelativeModePolicySteersTowardAnyDirection) {
     auto c = server->client();
     std::string path = "/api/graphs/" + graph_id + "/policies";
-    auto r = c.Post(path.c_str(), R"({"schedule": "400:+x", "mode": "relative", "seed": 2, "params": {"bins": 8, "max_steps": 30}})", "application/json");
+    auto r = c.Post(path.c_str(), R"({"schedule": "400:+x", "mode": "relative", "seed": 2, "bins": 8, "max_steps": 30})", "application/json");
     ASSERT_TRUE(r);
     ASSERT_TRUE(r->status == 202 || r->status == 200) << r->body;
     std::string pid = json::parse(r->body)["id"];
@@ -253,7 +297,7 @@ TEST_F(ServerGraphs, RelativeModePolicySteersTowardAnyDirection) {
     json pj = body_json(c.Get(("/api/policies/" + pid).c_str()));
     EXPECT_EQ(pj["mode"], "relative");
     EXPECT_EQ(pj["greedy"].size(), 8u);  // one row per bin
-    EXPECT_EQ(pj["request"]["params"]["bins"], 8);
+    EXPECT_EQ(pj["request"]["bins"], 8);
     // One relative policy serves directions it was never trained on.
     auto ro = c.Get(("/api/policies/" + pid + "/rollout?schedule=15:-z,15:45deg&seed=9").c_str());
     ASSERT_EQ(ro->status, 200) << ro->body;

@@ -37,7 +37,9 @@ export class DataPanel {
   }
 }
 
+// Graph params in the core's dialect (params_json.hpp), the same for the worker and the server.
 export function readParams() {
   const num = (id) => Number(document.getElementById(id).value);
-  return { window: num('p-window'), ratio: num('p-ratio'), threshold: num('p-threshold'), blend: num('p-blend'), fps: num('p-fps') };
+  return { window_seconds: num('p-window'), ratio: num('p-ratio'), threshold: num('p-threshold'),
+    blend_seconds: num('p-blend'), fps: num('p-fps') };
 }

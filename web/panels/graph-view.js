@@ -16,11 +16,12 @@ export class GraphView {
     this.sim = null;
   }
 
-  // view: {nodes:[{id, clip, frame, scc}], edges:[{id, from, to, kind}]}
-  setGraph(view) {
+  // summary: the core's graph summary (params_json.hpp): nodes [{clip, frame}] and edges
+  // [{from, to, kind, ...}], node ids being their indices.
+  setGraph(summary) {
     this.sim?.stop();
-    this.nodes = view.nodes.map((n) => ({ ...n }));
-    this.links = view.edges.map((e) => ({ ...e, source: e.from, target: e.to }));
+    this.nodes = summary.nodes.map((n, id) => ({ ...n, id }));
+    this.links = summary.edges.map((e, id) => ({ ...e, id, source: e.from, target: e.to }));
     const w = this.canvas.width, h = this.canvas.height;
     this.sim = forceSimulation(this.nodes)
       .force('link', forceLink(this.links).id((n) => n.id).distance((l) => (l.kind === 'original' ? 14 : 24)).strength(0.4))

@@ -4,7 +4,6 @@
 // numbers, unit quaternions, frame conventions) and throw ParseError naming the field (JSON) or
 // the byte offset (binary). Doubles round-trip exactly in both formats.
 #pragma once
-#include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
 
@@ -21,10 +20,6 @@ MotionGraph graph_from_binary(std::string_view bytes, const std::string& name = 
 
 // By content: binary if it starts with the magic, else JSON.
 MotionGraph graph_from_bytes(std::string_view bytes, const std::string& name = "<memory>");
-
-// Nodes and edges only (from/to/kind/frames/duration/dx/dz/dyaw/distance, clip names and frame
-// counts, params) - no pose data: what the browser's graph view and the server need.
-nlohmann::json graph_summary_json(const MotionGraph& g);
 
 // Throws ParseError(name, ...) naming the first inconsistency: node/edge indices, frame ranges,
 // the shared-endpoint convention, finite numbers. Both readers call it; builders may too.

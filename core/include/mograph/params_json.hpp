@@ -1,12 +1,74 @@
-// The one JSON dialect of mograph's parameters and reports, mapped in one place for every front
-// end (the browser session, the server, graph files, the bindings).
+// The one JSON dialect of mograph's parameter sets, summaries and reports, mapped in one place:
+// the browser session (session.cpp, wasm/bindings.cpp), the server (server/pipeline.cpp) and graph
+// files (graph_io.cpp) read and write them only through these functions, and every range check
+// is one check_params.
+//
+// The dialect (request fields are all optional; defaults in brackets):
+//   graph params   {fps [30], window_seconds [1/3], blend_seconds [0 = the window], ratio [0.2],
+//                   threshold [0 = none], min_clip_gap_frames [0 = the window]}
+//                   the same object is the "params" of a graph file (graph_to_json)
+//   load options   {drop_tpose [false], bvh_unit_scale [0 = detect], amc_fps [120]}
+//                   the server's graph request takes them beside the graph params
+//   training spec  {schedule ["exp1"; a preset or "N:DIR,..."], episodes [0 = the schedule's
+//                   own total, else the schedule scaled to it], mode ["paper" | "relative"],
+//                   seed [1], max_steps [50], mu [paper 0.1, relative 1], gamma [0.9],
+//                   epsilon [paper 0.1, relative 0.5], gamma_per_second [false],
+//                   bins [16; relative mode], reward_joint ["" = the root]}
+//                   reserved for the start-state options (not read yet): start, seeds
+//   summary        graph_summary_json; its "report" is report_json, its "grid" grid_json
+// Old spellings are still read for one release; each use adds a sentence to `deprecated`,
+// which replies carry as "deprecated": [...]: window -> window_seconds, blend -> blend_seconds,
+// learning_rate -> mu, and the server's nested training {"params": {...}} -> the flat spec.
 #pragma once
+#include <string>
+#include <vector>
+
 #include <nlohmann/json.hpp>
 
+#include "mograph/environment.hpp"
 #include "mograph/graph_build.hpp"
 #include "mograph/grid_image.hpp"
+#include "mograph/motion_io.hpp"
+#include "mograph/q_learning.hpp"
+#include "mograph/schedule.hpp"
 
 namespace mograph {
+
+using Deprecations = std::vector<std::string>;
+
+// A training request, resolved: the schedule already scaled to `episodes`, the learner's mu and
+// epsilon already the mode's defaults when not given.
+struct TrainingSpec {
+    Schedule schedule;
+    EnvOptions env;   // mode, bins, reward_joint
+    QParams q;        // max_steps, mu, gamma, epsilon, gamma_per_second, seed
+};
+
+// A graph request of the server: what to build and how to load its files.
+struct GraphRequest {
+    GraphParams graph;
+    LoadOptions load;
+};
+
+// Range checks, one per parameter set (InputError naming the field). build_motion_graph and the
+// JSON readers below call them; check_params(TrainingSpec) adds the schedule, bins and job size
+// to q_learning's check_q_params.
+void check_params(const GraphParams& p);
+void check_params(const LoadOptions& o);
+void check_params(const TrainingSpec& t);
+
+// Readers: unknown fields, wrong types and out-of-range values throw InputError naming the field.
+GraphParams graph_params_from_json(const nlohmann::json& params, Deprecations* deprecated = nullptr);
+LoadOptions load_options_from_json(const nlohmann::json& options);
+GraphRequest graph_request_from_json(const nlohmann::json& params, Deprecations* deprecated = nullptr);
+TrainingSpec training_spec_from_json(const nlohmann::json& spec, Deprecations* deprecated = nullptr);
+
+// Writers: every field, defaults filled in, so equal requests write equal JSON (the server's
+// content ids hash it). Reading what they write gives the same values back.
+nlohmann::json graph_params_json(const GraphParams& p);
+nlohmann::json load_options_json(const LoadOptions& o);
+nlohmann::json graph_request_json(const GraphRequest& r);  // graph params and load options, flat
+nlohmann::json training_spec_json(const TrainingSpec& t);  // schedule as scaled text, no "episodes"
 
 // Build report: {clips, frames, window_frames, blend_frames, pairs, local_minima, selected,
 // transitions_skipped, nodes_before, edges_before, transition_edges_before, nodes_after,
@@ -14,11 +76,23 @@ namespace mograph {
 // points, grid, edges, scc}, seconds, message}.
 nlohmann::json report_json(const GraphBuildReport& report);
 
-// Distance-grid picture, without its pixels: {width, height, block, window_frames, grey_scale,
+// Distance-grid picture without its pixels: {width, height, block, window_frames, grey_scale,
 // local_minima, selected, offset}. offset[c] is the first stacked row (and column) of clip c, the
 // last entry the total: pixel row y shows window start (y * block - offset[c]) of the clip c with
-// offset[c] <= y * block < offset[c + 1]; column x the window end (x * block - offset[c] + window_frames - 1).
-// The pixels travel as a PNG (encode_png) and the per-pixel distances as float32 (the block minima).
+// offset[c] <= y * block < offset[c + 1]; column x the window end (x * block - offset[c] +
+// window_frames - 1). The pixels travel as a PNG (encode_png), the per-pixel distances (block
+// minima) as float32.
 nlohmann::json grid_json(const GridImage& image);
+
+// One edge without its alignment: {from, to, kind, clip_a, a_first, a_last, clip_b, b_first,
+// b_last, frames, duration, dx, dz, dyaw, distance} (graph files add "align").
+nlohmann::json edge_json(const GraphEdge& e);
+
+// The graph summary, the one shape the session, the server and the page use: {version, params,
+// node_count, edge_count, transition_count, clip_count, frames_in_original_edges, clips: [{name,
+// frames, fps}], nodes: [{clip, frame}], edges: [edge_json...]} and, when given, "report" and
+// "grid". No pose data. (The server adds id, datasets, request and urls.)
+nlohmann::json graph_summary_json(const MotionGraph& g, const GraphBuildReport* report = nullptr,
+                                  const GridImage* grid = nullptr);
 
 }  // namespace mograph

@@ -37,42 +37,45 @@ public:
     ViewerFrames motion_frames(int i) const;
 
     // ---- graph -----------------------------------------------------------------------------
-    // params: {fps, window, ratio, threshold, blend} (seconds; any may be missing = default).
-    // Paints the grid picture (grid_image) on the way when grid_size > 0 (its largest side).
-    // Returns graph_summary(): {nodes, edges, transitions, clips, frames, seconds, ...}.
+    // params: graph params in the dialect of params_json.hpp ({fps, window_seconds, ...}, any
+    // may be missing = default). Paints the grid picture (grid_image) from the build's own grid
+    // pass when grid_size > 0 (its largest side). Returns graph_summary(), plus "deprecated":
+    // [...] when old parameter names were used.
     nlohmann::json build_graph(const nlohmann::json& params, const Progress& progress = {}, int grid_size = 512);
     bool has_graph() const;
+    // params_json.hpp's graph_summary_json (nodes and edges included, for the graph view), with
+    // the build's report and grid picture fields when the graph was built here.
     nlohmann::json graph_summary() const;
-    // Nodes and edges for a graph view: {nodes:[{id, clip, frame}], edges:[{id, from, to, kind,
-    // frames, distance}]} (every node and edge kept after the SCC prune).
-    nlohmann::json graph_view_json() const;
     std::string graph_json() const;  // the full graph (graph_io's graph_to_json)
     // Use a graph built elsewhere (the CLI's `graph build -o`, the server): JSON or binary bytes.
     // The motions become the graph's clips. Returns graph_summary().
     nlohmann::json load_graph(const std::string& bytes, const std::string& name = "<graph>");
-
     // The distance-grid picture (the seed's Fig.1: grey distances, local minima green, selected
-    // transitions red) that the last build_graph painted from its own grid pass, at most
-    // grid_size pixels a side, with per-pixel block minima for hovering. A graph from load_graph
-    // has none (whoever built it, e.g. the server, serves its picture): InputError.
+    // transitions red) that the last build_graph painted, with per-pixel block minima for
+    // hovering. A graph from load_graph has none (whoever built it, e.g. the server, serves its
+    // picture): InputError.
     const GridImage& grid_image() const;
 
     // ---- learning --------------------------------------------------------------------------
-    // spec: {schedule: "exp1" | "2500:+x,2500:+z" ..., mode: "paper" | "relative", seed,
-    // episodes (0 = from the schedule), max_steps, epsilon, learning_rate, gamma, bins}.
-    // Starts a fresh learner; train_chunk continues it. Returns {episodes: total}.
+    // spec: a training spec in the dialect of params_json.hpp ({schedule, episodes, mode, seed,
+    // max_steps, mu, gamma, epsilon, gamma_per_second, bins, reward_joint}). Starts a fresh
+    // learner; train_chunk continues it. Returns {episodes (total), schedule, mode, contexts},
+    // plus "deprecated": [...] when old names were used.
     nlohmann::json start_training(const nlohmann::json& spec);
-    // Runs up to n more episodes. Returns {done, total, finished, returns: [...] per episode run
-    // in this chunk}.
+    // Runs up to n more episodes. Returns {done, total, finished, steps, returns: [...] per
+    // episode run in this chunk}.
     nlohmann::json train_chunk(int n);
     std::string q_hash() const;  // hex FNV-1a of the Q-table; "" when not trained
-    // Use a policy trained elsewhere (the server's GET /api/policies/{id}, or its "policy" field:
-    // policy_to_json). It must fit the current graph (graph_shape). Returns {hash, mode,
-    // contexts, episodes, schedule}; replays then run on it as on a policy trained here.
+    // Use a policy trained elsewhere: the server's GET /api/policies/{id} (its "request" gives
+    // the reward joint), or a bare policy_to_json. It must fit the current graph (graph_shape).
+    // Returns {q_hash, mode, contexts, episodes, schedule}; replays then run on it as on a
+    // policy trained here.
     nlohmann::json load_policy(const nlohmann::json& policy);
-    // Exact optimum for relative mode: {iterations, max_delta}; the policy switches to it.
+    // Exact optimum for relative mode; the policy switches to it. Returns {iterations, residual,
+    // converged, mean_reward, q_hash}.
     nlohmann::json value_iteration();
 
+    // ---- replay and steering ---------------------------------------------------------------
     // Rollout of the greedy policy under a replay schedule ("50:+x,50:+z"). The result is kept
     // for export_bvh(). Returns frames to draw plus per-frame data.
     struct Replay {
