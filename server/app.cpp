@@ -164,30 +164,34 @@ void App::post_graph(const httplib::Request& req, httplib::Response& res) {
     for (const auto& d : ids) h.text(datasets_.content_hash(d));
     std::string id = h.hex();
     bool stored = store_.has("graphs", id + ".json");
-    answer_job(res, id, "graph", "/api/graphs/" + id, stored, normalized.deprecated, [this, id, ids, params](Job& job) {
-        if (store_.has("graphs", id + ".json")) return;  // built by an earlier attempt or process
-        ++graph_builds_;
-        std::vector<DatasetInput> inputs;
-        for (const auto& d : ids) inputs.push_back(datasets_.resolve(d));
-        auto files = build_graph_files(inputs, params, [&job](const std::string& s, double f) { job.progress(s, f); });
-        for (size_t i = 0; i < files.size(); ++i) {
-            if (i + 1 == files.size() && opt_.debug_build_delay_ms > 0) {
-                // Test hook: a window in which the process can be killed with some files written
-                // and the commit marker not yet.
-                job.progress("storing", 0.5);
-                std::this_thread::sleep_for(std::chrono::milliseconds(opt_.debug_build_delay_ms));
-            }
-            if (files[i].suffix == "json") {  // the summary names itself and its parts
-                json s = json::parse(files[i].bytes);
-                s["id"] = id;
-                std::string base = "/api/graphs/" + id;
-                s["urls"] = {{"summary", base}, {"grid", base + "/grid.png"}, {"grid_distances", base + "/grid.f32"}, {"motion", base + "/motion?clip=0"},
-                             {"graph", base + "/graph"}, {"policies", base + "/policies"}};
-                files[i].bytes = s.dump();
-            }
-            store_.write("graphs", id + "." + files[i].suffix, files[i].bytes);
+    answer_job(res, id, "graph", "/api/graphs/" + id, stored, normalized.deprecated,
+               [this, id, ids, params](Job& job) { build_graph(job, id, ids, params); });
+}
+
+// A graph job: build the files, then store them in order, the summary (the commit marker) last.
+void App::build_graph(Job& job, const std::string& id, const std::vector<std::string>& ids, const json& params) {
+    if (store_.has("graphs", id + ".json")) return;  // built by an earlier attempt or process
+    ++graph_builds_;
+    std::vector<DatasetInput> inputs;
+    for (const auto& d : ids) inputs.push_back(datasets_.resolve(d));
+    auto files = build_graph_files(inputs, params, [&job](const std::string& s, double f) { job.progress(s, f); });
+    for (size_t i = 0; i < files.size(); ++i) {
+        if (i + 1 == files.size() && opt_.debug_build_delay_ms > 0) {
+            // Test hook: a window in which the process can be killed with some files written
+            // and the commit marker not yet.
+            job.progress("storing", 0.5);
+            std::this_thread::sleep_for(std::chrono::milliseconds(opt_.debug_build_delay_ms));
         }
-    });
+        if (files[i].suffix == "json") {  // the summary names itself and its parts
+            json s = json::parse(files[i].bytes);
+            s["id"] = id;
+            std::string base = "/api/graphs/" + id;
+            s["urls"] = {{"summary", base}, {"grid", base + "/grid.png"}, {"grid_distances", base + "/grid.f32"},
+                         {"motion", base + "/motion?clip=0"}, {"graph", base + "/graph"}, {"policies", base + "/policies"}};
+            files[i].bytes = s.dump();
+        }
+        store_.write("graphs", id + "." + files[i].suffix, files[i].bytes);
+    }
 }
 
 std::string App::graph_summary(const std::string& id) {

@@ -55,6 +55,8 @@ public:
 private:
     void post_motion(const httplib::Request&, httplib::Response&);
     void post_graph(const httplib::Request&, httplib::Response&);
+    void build_graph(Job& job, const std::string& id, const std::vector<std::string>& datasets,
+                     const nlohmann::json& params);
     void get_graph(const httplib::Request&, httplib::Response&, const std::string& part);
     void post_policy(const httplib::Request&, httplib::Response&);
     void get_policy(const httplib::Request&, httplib::Response&);

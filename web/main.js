@@ -244,13 +244,19 @@ async function train() {
     $('cancel-button').disabled = true;
     if (status.training) status.training.running = false;
   }
+  showTrained(r);
+  await replay();
+}
+
+// The finished run: the curve (the server's arrives whole), the hash, the note.
+function showTrained(r) {
   noteDeprecated(r.deprecated);
   if (r.curve) curve.add(r.curve);
   status.curvePoints = curve.points;
   status.hash = r.q_hash;
   Object.assign(status.training, { done: r.done, running: false, seconds: r.seconds, cancelled: r.cancelled });
   $('train-progress').style.width = '100%';
-  if (compute.where === 'server') {
+  if (r.where === 'server') {
     // The Q-table hash is recomputed here from the loaded values: equal only if every bit came.
     Object.assign(status.server, { policyId: r.policyId, qHash: r.server_q_hash });
     const same = r.q_hash === r.server_q_hash;
@@ -262,7 +268,6 @@ async function train() {
     $('train-note').textContent = `${r.done} episodes in ${r.seconds.toFixed(2)} s (${Math.round(r.done / r.seconds)}/s) · Q-table ${r.q_hash}${r.cancelled ? ' · stopped' : ''}`;
     setStatus('trained');
   }
-  await replay();
 }
 $('train-button').onclick = () => job('training', train);
 $('cancel-button').onclick = () => worker.call('cancel');

@@ -57,6 +57,17 @@ void check_clip(const Motion& m, size_t c, const Motion& first) {
     for (auto& jt : m.skeleton.joints)
         if (!jt.offset.allFinite()) throw InputError(who + ": offset of joint '" + jt.name + "' is not a finite number");
 }
+void check_inputs(const std::vector<Motion>& input, const GraphParams& params) {
+    check_params(params);
+    if (input.empty()) throw InputError("graph: no clips given");
+    for (size_t c = 0; c < input.size(); ++c) check_clip(input[c], c, input[0]);
+}
+
+void check_frame_lengths(int k_window, int k_blend, double fps) {
+    if (k_window < 2) throw InputError("graph: the window is shorter than two frames at " + std::to_string(fps) + " fps");
+    if (k_blend < 2) throw InputError("graph: the blend is shorter than two frames at " + std::to_string(fps) + " fps");
+}
+
 // Stage timings for the report, and a progress tick at each stage's end.
 struct StageClock {
     GraphBuildReport& report;
@@ -197,6 +208,18 @@ void add_transition_edges(MotionGraph& g, const NodeIndex& ix, const std::vector
     }
 }
 
+// 4. Nodes at clip ends and transition endpoints, then the edges between them.
+void add_edges(MotionGraph& g, const std::vector<Transition>& usable, int k_blend, GraphBuildReport& report,
+               const Progress& progress) {
+    const NodeIndex nodes = place_nodes(g, usable);
+    add_original_edges(g, nodes);
+    add_transition_edges(g, nodes, usable, k_blend, progress);
+    g.rebuild_adjacency();
+    report.nodes_before = g.node_count();
+    report.edges_before = g.edge_count();
+    report.transition_edges_before = int(usable.size());
+}
+
 // 5. Keep the largest strongly connected component (no dead ends) and count what survives.
 void prune(MotionGraph& g, GraphBuildReport& report) {
     keep_largest_component(g);
@@ -244,21 +267,17 @@ void edge_motion(const Vec3& from_pos, const Quat& from_rot, const Vec3& to_pos,
 MotionGraph build_motion_graph(const std::vector<Motion>& input, const GraphParams& params,
                                const Progress& progress, GraphBuildReport* report_out, GridPainter* grid) {
     const auto t0 = std::chrono::steady_clock::now();
+    check_inputs(input, params);
     GraphBuildReport report;
     StageClock clock{report, progress};
-    check_params(params);
-    if (input.empty()) throw InputError("graph: no clips given");
-    for (size_t c = 0; c < input.size(); ++c) check_clip(input[c], c, input[0]);
     MotionGraph g;
     g.params = params;
     const TransitionOptions search_options = transition_options(params);
-    const int k_window = search_options.window, k_blend = g.blend_frames();
-    if (k_window < 2) throw InputError("graph: the window is shorter than two frames at " + std::to_string(params.fps) + " fps");
-    if (k_blend < 2) throw InputError("graph: the blend is shorter than two frames at " + std::to_string(params.fps) + " fps");
-    report.window_frames = k_window;
-    report.blend_frames = k_blend;
+    report.window_frames = search_options.window;
+    report.blend_frames = g.blend_frames();
+    check_frame_lengths(report.window_frames, report.blend_frames, params.fps);
 
-    g.clips = resample_clips(input, params.fps, std::max(k_window, k_blend), progress);
+    g.clips = resample_clips(input, params.fps, std::max(report.window_frames, report.blend_frames), progress);
     report.clips = int(g.clips.size());
     for (const Motion& m : g.clips) report.frames += m.frames();
     clock.end("resample");
@@ -270,21 +289,14 @@ MotionGraph build_motion_graph(const std::vector<Motion>& input, const GraphPara
     report.local_minima = int(search.local_minima.size());
     report.selected = int(search.selected.size());
     clock.end("grid");
-
-    // 4. Nodes and edges.
-    const std::vector<Transition> usable = usable_transitions(search.selected, g.clips, k_blend, report);
+    // 4. Nodes and edges, 5. the largest strongly connected component.
+    const std::vector<Transition> usable = usable_transitions(search.selected, g.clips, report.blend_frames, report);
     if (usable.empty()) {
         report.message = no_transition_reason(report, params);
         report.stage_seconds.push_back({"edges", 0.0});
         report.stage_seconds.push_back({"scc", 0.0});
     } else {
-        const NodeIndex nodes = place_nodes(g, usable);
-        add_original_edges(g, nodes);
-        add_transition_edges(g, nodes, usable, k_blend, progress);
-        g.rebuild_adjacency();
-        report.nodes_before = g.node_count();
-        report.edges_before = g.edge_count();
-        report.transition_edges_before = int(usable.size());
+        add_edges(g, usable, report.blend_frames, report, progress);
         clock.end("edges");
         prune(g, report);
         clock.end("scc");
