@@ -99,6 +99,23 @@ test('server mode: build the walker graph and train exp 1 on the server, replay 
   const shown = await page.evaluate(() => ({ w: document.getElementById('grid-canvas').width, h: document.getElementById('grid-canvas').height }));
   assert.deepEqual(shown, { w: png.readUInt32BE(16), h: png.readUInt32BE(20) }, 'the grid canvas holds the server\'s grid.png');
   assert.match(await page.textContent('#grid-note'), new RegExp(`^${summary.grid.local_minima} local minima`));
+  // Hovering reads the server's per-pixel distances (grid.f32): the tooltip shows that value.
+  const f32 = new Float32Array(await (await fetch(`${base}/api/graphs/${s.server.graphId}/grid.f32`)).arrayBuffer());
+  assert.equal(f32.length, summary.grid.width * summary.grid.height);
+  const box = await page.locator('#grid-canvas').boundingBox();
+  const [px, py] = [Math.floor(0.3 * summary.grid.width), Math.floor(0.6 * summary.grid.height)];
+  await page.mouse.move(box.x + ((px + 0.5) / summary.grid.width) * box.width, box.y + ((py + 0.5) / summary.grid.height) * box.height);
+  await page.locator('.tooltip').waitFor({ state: 'visible', timeout: 5000 });
+  // The mouse lands on whole CSS pixels, so read back which grid pixel it named: row frame =
+  // y * block, column frame = x * block + window - 1 (one clip).
+  const tip = await page.textContent('.tooltip');
+  const m = tip.match(/frame (\d+) → frame (\d+) · min D = (\d+\.\d{3})/);
+  assert.ok(m, `tooltip "${tip}"`);
+  const { block, window_frames: k, width } = summary.grid;
+  const [y, x] = [Number(m[1]) / block, (Number(m[2]) - k + 1) / block];
+  assert.ok(Math.abs(y - py) <= 1 && Math.abs(x - px) <= 1, `tooltip "${tip}" for pixel (${px}, ${py})`);
+  assert.equal(m[3], f32[y * width + x].toFixed(3), `tooltip "${tip}": the server's distance at pixel (${x}, ${y})`);
+  await page.mouse.move(0, 0);
 
   await page.click('[data-preset="exp1"]');
   await page.fill('#train-rows tr:first-child input[type=number]', '2000');
