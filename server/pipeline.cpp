@@ -8,6 +8,7 @@
 #include "mograph/motion_graph.hpp"
 #include "mograph/motion_io.hpp"
 #include "mograph/params_json.hpp"
+#include "mograph/training_spec.hpp"
 #include "mograph/policy.hpp"
 #include "mograph/q_learning.hpp"
 #include "mograph/rollout.hpp"

@@ -6,7 +6,9 @@
 #include <cmath>
 
 #include "mograph/error.hpp"
+#include "mograph/graph_build.hpp"
 #include "mograph/params_json.hpp"
+#include "mograph/training_spec.hpp"
 
 using namespace mograph;
 using nlohmann::json;

@@ -6,7 +6,10 @@
 #include <set>
 
 #include "mograph/error.hpp"
+#include "mograph/graph_build.hpp"
+#include "mograph/grid_image.hpp"
 #include "mograph/limits.hpp"
+#include "mograph/training_spec.hpp"
 
 namespace mograph {
 

@@ -11,6 +11,7 @@
 #include "mograph/graph_io.hpp"
 #include "mograph/kinematics.hpp"
 #include "mograph/params_json.hpp"
+#include "mograph/training_spec.hpp"
 #include "mograph/policy.hpp"
 #include "mograph/q_learning.hpp"
 #include "mograph/rollout.hpp"

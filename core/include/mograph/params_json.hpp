@@ -19,30 +19,26 @@
 // Old spellings are still read for one release; each use adds a sentence to `deprecated`,
 // which replies carry as "deprecated": [...]: window -> window_seconds, blend -> blend_seconds,
 // learning_rate -> mu, and the server's nested training {"params": {...}} -> the flat spec.
+//
+// Layering: this header includes only the graph and loader data types it maps; the build report,
+// the grid picture and the training spec (training_spec.hpp) are declared, so graph_build.cpp and
+// graph_io.cpp can use the dialect without including the learner's headers.
 #pragma once
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
-#include "mograph/environment.hpp"
-#include "mograph/graph_build.hpp"
-#include "mograph/grid_image.hpp"
+#include "mograph/motion_graph.hpp"
 #include "mograph/motion_io.hpp"
-#include "mograph/q_learning.hpp"
-#include "mograph/schedule.hpp"
 
 namespace mograph {
 
-using Deprecations = std::vector<std::string>;
+struct GraphBuildReport;  // graph_build.hpp
+struct GridImage;         // grid_image.hpp
+struct TrainingSpec;      // training_spec.hpp
 
-// A training request, resolved: the schedule already scaled to `episodes`, the learner's mu and
-// epsilon already the mode's defaults when not given.
-struct TrainingSpec {
-    Schedule schedule;
-    EnvOptions env;   // mode, bins, reward_joint
-    QParams q;        // max_steps, mu, gamma, epsilon, gamma_per_second, seed
-};
+using Deprecations = std::vector<std::string>;
 
 // A graph request of the server: what to build and how to load its files.
 struct GraphRequest {
@@ -52,7 +48,7 @@ struct GraphRequest {
 
 // Range checks, one per parameter set (InputError naming the field). build_motion_graph and the
 // JSON readers below call them; check_params(TrainingSpec) adds the schedule, bins and job size
-// to q_learning's check_q_params.
+// to q_learning's check_q_params (the learner's own ranges).
 void check_params(const GraphParams& p);
 void check_params(const LoadOptions& o);
 void check_params(const TrainingSpec& t);
