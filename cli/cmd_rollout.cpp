@@ -15,7 +15,8 @@ MotionGraph load_graph_argument(const std::string& arg, ProgressBar* bar);  // c
 namespace {
 
 struct RolloutArgs {
-    std::string graph, policy, schedule, out;
+    std::string graph, policy, schedule, out, start, steering = "exact";
+    double course = 3.0;
     int start_node = 0;
     double epsilon = 0;
     uint64_t seed = 1;
@@ -30,7 +31,14 @@ struct Played {
     MotionGraph graph;
     RolloutResult result;
     Schedule replay;
+    int start_node = 0;
 };
+
+Steering parse_steering(const std::string& s) {
+    if (s == "exact") return Steering::ExactAngle;
+    if (s == "bins") return Steering::Bins;
+    throw InputError("unknown steering '" + s + "': use exact or bins");
+}
 
 Played play(const RolloutArgs& a) {
     Played p;
@@ -45,8 +53,18 @@ Played play(const RolloutArgs& a) {
     p.replay = parse_replay_schedule(a.schedule);
     RolloutOptions ro;
     ro.start_node = a.start_node;
+    if (!a.start.empty()) {
+        StartSpec spec = parse_start(a.start);
+        if (!spec.fixed()) throw InputError("--start: a replay starts at one state: give fixed or fixed:NODE");
+        StartState st = env.fixed_start(spec);
+        ro.start_node = st.node;
+        ro.start = st.pose;
+    }
     ro.epsilon = a.epsilon;
     ro.seed = a.seed;
+    ro.steering = parse_steering(a.steering);
+    ro.course_lookahead = a.course;
+    p.start_node = ro.start_node;
     p.result = rollout(env, pol, p.replay, ro);
     std::printf("%d steps, %.2f s of motion, mean reward %.3f, path %.2f m\n", p.result.steps(), p.result.duration,
                 mean_reward(p.result), path_length(p.result));
@@ -57,7 +75,10 @@ void add_common(CLI::App* cmd, std::shared_ptr<RolloutArgs> a) {
     cmd->add_option("graph", a->graph, "graph file, or 'walker'")->required();
     cmd->add_option("policy", a->policy, "policy JSON from mograph train")->required();
     cmd->add_option("--schedule", a->schedule, "replay schedule by steps (10:+x,10:+z) or seconds (5s:+x,5s:+z)")->required();
-    cmd->add_option("--start-node", a->start_node, "node to start from (0)");
+    cmd->add_option("--start-node", a->start_node, "node to start from, at its own pose in its clip (0)");
+    cmd->add_option("--start", a->start, "fixed[:NODE]: start where fixed-start training episodes start (at the origin)");
+    cmd->add_option("--steering", a->steering, "relative mode: exact (the exact angle, default) or bins (the bin's table row)");
+    cmd->add_option("--course", a->course, "relative mode: hold each segment's course, aiming this many metres ahead (3; 0 = off)");
     cmd->add_option("--epsilon", a->epsilon, "explore with this probability (0 = greedy)");
     cmd->add_option("--seed", a->seed, "seed for --epsilon");
     cmd->add_option("--reward-joint", a->reward_joint, "joint whose displacement Eq.4 scores (default the root)");
@@ -96,7 +117,7 @@ void setup_export_bvh(CLI::App& app) {
         eo.mode = pol.mode;
         eo.bins = pol.bins;
         Environment env(p.graph, eo);
-        Motion m = rollout_motion(env, p.result, a->start_node);
+        Motion m = rollout_motion(env, p.result, p.start_node);
         write_file_atomic(a->out, write_bvh(m));
         std::printf("%d frames at %g fps -> %s\n", m.frames(), m.fps, a->out.c_str());
     });

@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "mograph/detmath.hpp"
 #include "mograph/error.hpp"
 #include "mograph/file_io.hpp"
 #include "mograph/graph_build.hpp"
@@ -29,7 +30,7 @@ MotionGraph load_graph_argument(const std::string& arg, ProgressBar* bar) {
 namespace {
 
 struct TrainArgs {
-    std::string graph, schedule, preset, mode = "paper", out, reward_joint;
+    std::string graph, schedule, preset, mode = "paper", out, reward_joint, start = "random";
     uint64_t seed = 1;
     long episodes = 0;
     CLI::Option* episodes_opt = nullptr;  // given at all? (--episodes 0 is an error, not "unset")
@@ -51,6 +52,7 @@ void run_train(const TrainArgs& a) {
     Environment env(g, eo);
     QParams q = a.q;
     q.seed = a.seed;
+    q.start = parse_start(a.start);
     QLearner learner(env, s, q);
     double t0 = now_seconds();
     while (!learner.done()) learner.train_some(std::max<long>(1, learner.total_episodes() / 100), [&](const std::string& st, double f) { bar(st, f); });
@@ -66,6 +68,11 @@ void run_train(const TrainArgs& a) {
                 "%.0f episodes/s, %.2f M steps/s\n",
                 learner.episodes_done(), q.max_steps, g.node_count(), g.edge_count(), a.mode.c_str(), s.text().c_str(), dt,
                 dt > 0 ? learner.episodes_done() / dt : 0.0, dt > 0 ? learner.steps_done() / dt / 1e6 : 0.0);
+    if (q.start.fixed()) {
+        StartState st = env.fixed_start(q.start);
+        std::printf("every episode started at node %d (clip %d, frame %d) at the origin, heading %.1f deg\n", st.node,
+                    g.nodes[st.node].clip, g.nodes[st.node].frame, st.pose.yaw * 180.0 / det::kPi);
+    }
     std::printf("mean return of the last %zu episodes: %.3f; Q-table hash %s -> %s\n", w, w ? last / w : 0.0,
                 q_table_hash(p).c_str(), a.out.c_str());
 }
@@ -78,6 +85,9 @@ void setup_train(CLI::App& app) {
     cmd->add_option("--preset", a->preset, "exp1, exp2-1 or exp2-2 (the seed's experiments; default exp1)");
     cmd->add_option("--mode", a->mode, "paper: state (node, direction index); relative: state (node, bin of target - heading)");
     cmd->add_option("--seed", a->seed, "random seed (same seed, same Q-table)");
+    cmd->add_option("--start", a->start,
+                    "where episodes start: random (a random node, the default) or fixed[:NODE] (always NODE at the "
+                    "origin; default NODE: the node nearest the first frame of the first clip)");
     a->episodes_opt = cmd->add_option("--episodes", a->episodes, "scale the schedule to this many episodes");
     cmd->add_option("--steps", a->q.max_steps, "steps per episode (50)");
     cmd->add_option("--mu", a->q.mu, "learning rate (default: 1 in relative mode, 0.1 in paper mode)");

@@ -31,6 +31,25 @@ StateMode parse_mode(const std::string& s) {
     throw InputError("unknown mode '" + s + "': use paper or relative");
 }
 
+StartSpec parse_start(const std::string& text) {
+    StartSpec s;
+    if (text == "random") return s;
+    s.kind = StartSpec::Kind::Fixed;
+    if (text == "fixed") return s;
+    const std::string head = "fixed:";
+    const std::string num = text.compare(0, head.size(), head) == 0 ? text.substr(head.size()) : std::string();
+    bool digits = !num.empty() && num.size() <= 9;
+    for (char c : num) digits = digits && c >= '0' && c <= '9';
+    if (!digits) throw InputError("unknown start '" + text + "': use random, fixed or fixed:NODE (a node number)");
+    s.node = std::stoi(num);
+    return s;
+}
+
+std::string start_text(const StartSpec& s) {
+    if (!s.fixed()) return "random";
+    return s.node < 0 ? "fixed" : "fixed:" + std::to_string(s.node);
+}
+
 double reward_eq4(double ax, double az, double ox, double oz) {
     double na = std::sqrt(ax * ax + az * az), no = std::sqrt(ox * ox + oz * oz);
     if (na == 0 || no == 0) return 0.0;
@@ -137,6 +156,26 @@ Environment::Environment(const MotionGraph& g, const EnvOptions& opt) : g_(&g), 
 }
 
 Pose Environment::start_pose(int node) const { return start_[node]; }
+
+int Environment::first_clip_node() const {
+    const auto& nodes = g_->nodes;
+    int best = 0;
+    for (int n = 1; n < int(nodes.size()); ++n)
+        if (nodes[n].clip < nodes[best].clip || (nodes[n].clip == nodes[best].clip && nodes[n].frame < nodes[best].frame))
+            best = n;
+    return best;
+}
+
+StartState Environment::fixed_start(const StartSpec& s) const {
+    StartState st;
+    st.node = s.fixed() && s.node >= 0 ? s.node : first_clip_node();
+    if (st.node >= nodes())
+        throw InputError("start node " + std::to_string(st.node) + " is outside the graph (0.." + std::to_string(nodes() - 1) + ")");
+    st.pose = start_pose(st.node);
+    st.pose.x = 0;
+    st.pose.z = 0;
+    return st;
+}
 
 double Environment::reward_local(int e, double rho) const {
     // The unit target (cos rho, sin rho) in the heading frame, dotted with the unit displacement.

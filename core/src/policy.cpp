@@ -1,8 +1,10 @@
 #include "mograph/policy.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 
+#include "mograph/detmath.hpp"
 #include "mograph/error.hpp"
 #include "mograph/hash.hpp"
 #include "mograph/limits.hpp"
@@ -18,6 +20,40 @@ int Policy::greedy_edge(const MotionGraph& g, int node, int ctx) const {
     for (int e : out) {
         double v = at(ctx, e);
         if (v > bq || (v == bq && e < best)) { bq = v; best = e; }
+    }
+    return best;
+}
+
+namespace {
+double node_value(const MotionGraph& g, const Policy& p, int node, int b) {
+    double v = -INFINITY;
+    for (int e : g.out[node]) v = std::max(v, p.at(b, e));
+    return v;
+}
+}  // namespace
+
+double interpolated_value(const Environment& env, const Policy& p, int node, double rho) {
+    const int B = env.bins();
+    const double f = det::wrap_two_pi(rho) / (2.0 * det::kPi / B);  // in [0, B]
+    int b0 = int(std::floor(f));
+    const double t = f - b0;
+    b0 %= B;
+    const int b1 = (b0 + 1) % B;
+    const MotionGraph& g = env.graph();
+    return (1.0 - t) * node_value(g, p, node, b0) + t * node_value(g, p, node, b1);
+}
+
+int steer_edge(const Environment& env, const Policy& p, int node, double rho) {
+    const MotionGraph& g = env.graph();
+    const auto& out = g.out[node];
+    if (out.empty()) throw InputError("node " + std::to_string(node) + " is a dead end: no edge leaves it");
+    int best = -1;
+    double bs = -INFINITY;
+    for (int e : out) {
+        const GraphEdge& ed = g.edges[e];
+        const double d = p.gamma_per_second ? det::pow(p.gamma, ed.duration > 0 ? ed.duration : 0.0) : p.gamma;
+        const double s = env.reward_local(e, rho) + d * interpolated_value(env, p, ed.to, rho + ed.dyaw);
+        if (s > bs || (s == bs && e < best)) { bs = s; best = e; }
     }
     return best;
 }
@@ -57,6 +93,7 @@ nlohmann::json policy_to_json(const Policy& p) {
     j["edges"] = p.edges;
     j["schedule"] = p.schedule;
     j["seed"] = p.seed;
+    if (p.start != "random") j["start"] = p.start;  // absent = random: older files, same bytes as before
     j["mu"] = p.mu;
     j["gamma"] = p.gamma;
     j["epsilon"] = p.epsilon;
@@ -126,6 +163,11 @@ Policy policy_from_json(const nlohmann::json& j, const std::string& file) {
     if (auto it = j.find("seed"); it != j.end()) {
         if (!it->is_number_unsigned() && !it->is_number_integer()) bad(file, "seed", "expected an integer");
         p.seed = it->get<uint64_t>();
+    }
+    if (auto it = j.find("start"); it != j.end()) {
+        if (!it->is_string() || it->get<std::string>().size() > 32) bad(file, "start", "expected \"random\", \"fixed\" or \"fixed:NODE\"");
+        try { p.start = start_text(parse_start(it->get<std::string>())); }
+        catch (const InputError&) { bad(file, "start", "expected \"random\", \"fixed\" or \"fixed:NODE\""); }
     }
     if (j.contains("mu")) p.mu = get_num(j, file, "mu");
     if (j.contains("gamma")) p.gamma = get_num(j, file, "gamma");

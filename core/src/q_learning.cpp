@@ -44,6 +44,7 @@ QLearner::QLearner(const Environment& env, const Schedule& training, const QPara
         discount_[e] = p_.gamma_per_second ? det::pow(p_.gamma, d > 0 ? d : 0.0) : p_.gamma;
     }
     for (const auto& s : schedule_.segments) seg_ctx_.push_back(schedule_.direction_index(s.angle));
+    if (p_.start.fixed()) fixed_ = env.fixed_start(p_.start);
     returns_.reserve(size_t(total_));
 }
 
@@ -67,6 +68,26 @@ int QLearner::choose(int node, int ctx) {
     return out[0];  // not reached
 }
 
+void QLearner::start_episode(double theta, int seg, int& node, Pose& pose, int& ctx) {
+    const bool paper = env_->options().mode == StateMode::Paper;
+    if (p_.start.fixed()) {
+        node = fixed_.node;
+        pose = fixed_.pose;
+        ctx = paper ? seg_ctx_[seg] : env_->bin_of(relative_angle(theta, pose.yaw));
+        return;
+    }
+    // Random starts draw the node, then (relative mode) the bin: the order every existing
+    // Q-table hash was made with.
+    node = int(rng_.below(uint64_t(env_->nodes())));
+    pose = env_->start_pose(node);
+    if (paper) {
+        ctx = seg_ctx_[seg];
+    } else {
+        ctx = int(rng_.below(uint64_t(env_->bins())));
+        pose.yaw = env_->bin_centre(ctx) - theta;  // so that the target sits at the bin's centre
+    }
+}
+
 void QLearner::run_episode(bool record, EpisodeTrace* trace) {
     const MotionGraph& g = env_->graph();
     const int E = env_->edges();
@@ -74,20 +95,15 @@ void QLearner::run_episode(bool record, EpisodeTrace* trace) {
     const int seg = schedule_.segment_of_episode(episode_);
     const double theta = schedule_.segments[seg].angle;
 
-    int node = int(rng_.below(uint64_t(env_->nodes())));
-    Pose pose = env_->start_pose(node);
-    int ctx;
-    if (paper) {
-        ctx = seg_ctx_[seg];
-    } else {
-        ctx = int(rng_.below(uint64_t(env_->bins())));
-        pose.yaw = env_->bin_centre(ctx) - theta;  // so that the target sits at the bin's centre
-    }
+    int node, ctx;
+    Pose pose;
+    start_episode(theta, seg, node, pose, ctx);
     if (record) {
         *trace = EpisodeTrace{};
         trace->episode = episode_;
         trace->start_node = node;
         trace->target_angle = theta;
+        trace->start_bin = paper ? -1 : ctx;
         trace->poses.push_back(pose);
     }
     // Paper mode: the target in the heading frame, (cos rho, sin rho) with rho = theta + yaw, is
@@ -154,6 +170,7 @@ Policy QLearner::policy() const {
     p.graph_shape = graph_shape_hash(env_->graph());
     p.schedule = schedule_.text();
     p.seed = p_.seed;
+    p.start = start_text(p_.start);
     p.mu = p_.mu;
     p.gamma = p_.gamma;
     p.epsilon = p_.epsilon;

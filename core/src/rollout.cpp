@@ -13,7 +13,11 @@ namespace mograph {
 
 double angle_difference(double a, double b) { return det::wrap_pi(b - a); }
 
-RolloutResult rollout(const Environment& env, const Policy& pol, const Schedule& replay, const RolloutOptions& opt) {
+namespace {
+
+const double kCourseAnchorCos = 0.8660254037844386;  // cos 30 deg
+
+void check_rollout(const Environment& env, const Policy& pol, const Schedule& replay, const RolloutOptions& opt) {
     const MotionGraph& g = env.graph();
     check_policy_matches(pol, g);
     if (pol.mode != env.options().mode)
@@ -28,37 +32,65 @@ RolloutResult rollout(const Environment& env, const Policy& pol, const Schedule&
         throw InputError("start node " + std::to_string(opt.start_node) + " is outside the graph (0.." +
                          std::to_string(g.node_count() - 1) + ")");
     if (!(opt.epsilon >= 0 && opt.epsilon <= 1)) throw InputError("epsilon must be in [0, 1]");
+    if (!(opt.course_lookahead >= 0) || !std::isfinite(opt.course_lookahead))
+        throw InputError("course lookahead must be a distance >= 0 (metres)");
+}
 
-    // Paper mode: the direction index of each segment among the policy's directions.
+// Paper mode: the direction index of each segment among the policy's directions.
+std::vector<int> paper_contexts(const Policy& pol, const Schedule& replay) {
     std::vector<int> seg_ctx(replay.segments.size(), 0);
-    if (pol.mode == StateMode::Paper) {
-        Schedule trained;
-        for (double a : pol.directions) trained.segments.push_back({1, SegmentUnit::Episodes, a, direction_label(a)});
-        for (size_t i = 0; i < replay.segments.size(); ++i) {
-            int k = trained.direction_index(replay.segments[i].angle);
-            if (k < 0) {
-                std::string list;
-                for (double a : pol.directions) list += (list.empty() ? "" : ", ") + direction_label(a);
-                throw InputError("direction " + replay.segments[i].label +
-                                 " is not one this paper-mode policy was trained for (" + list +
-                                 "); train with it, or use a relative-mode policy for any direction");
-            }
-            seg_ctx[i] = k;
+    if (pol.mode != StateMode::Paper) return seg_ctx;
+    Schedule trained;
+    for (double a : pol.directions) trained.segments.push_back({1, SegmentUnit::Episodes, a, direction_label(a)});
+    for (size_t i = 0; i < replay.segments.size(); ++i) {
+        int k = trained.direction_index(replay.segments[i].angle);
+        if (k < 0) {
+            std::string list;
+            for (double a : pol.directions) list += (list.empty() ? "" : ", ") + direction_label(a);
+            throw InputError("direction " + replay.segments[i].label +
+                             " is not one this paper-mode policy was trained for (" + list +
+                             "); train with it, or use a relative-mode policy for any direction");
         }
+        seg_ctx[i] = k;
     }
+    return seg_ctx;
+}
 
+// The greedy edge out of `node` for world target theta. Relative mode: from the course's origin
+// (x0, z0) the direction toward the point `lookahead` metres ahead on the course.
+int greedy_choice(const Environment& env, const Policy& pol, const RolloutOptions& opt, int node, const Pose& pose,
+                  int paper_ctx, double theta, double x0, double z0) {
+    const MotionGraph& g = env.graph();
+    if (pol.mode == StateMode::Paper) return pol.greedy_edge(g, node, paper_ctx);
+    double aim = theta;
+    if (opt.course_lookahead > 0) {
+        const double left = -det::sin(theta) * (pose.x - x0) + det::cos(theta) * (pose.z - z0);  // + = left of the course
+        aim = theta + det::atan2(-left, opt.course_lookahead);
+    }
+    const double rho = relative_angle(aim, pose.yaw);
+    if (opt.steering == Steering::Bins) return pol.greedy_edge(g, node, env.bin_of(rho));
+    return steer_edge(env, pol, node, rho);
+}
+
+}  // namespace
+
+RolloutResult rollout(const Environment& env, const Policy& pol, const Schedule& replay, const RolloutOptions& opt) {
+    check_rollout(env, pol, replay, opt);
+    const MotionGraph& g = env.graph();
+    const std::vector<int> seg_ctx = paper_contexts(pol, replay);
     Rng rng(opt.seed);
     RolloutResult r;
     int node = opt.start_node;
     Pose pose = opt.start ? *opt.start : env.start_pose(node);
     r.poses.push_back(pose);
     double time = 0, seg_end = 0;
-    long seg_steps = 0;
     for (size_t seg = 0; seg < replay.segments.size(); ++seg) {
         const ScheduleSegment& s = replay.segments[seg];
         const double theta = s.angle;
+        double x0 = pose.x, z0 = pose.z;  // the course's origin
+        bool anchored = false;
         seg_end += s.amount;
-        seg_steps = 0;
+        long seg_steps = 0;
         while (s.unit == SegmentUnit::Steps ? seg_steps < long(s.amount) : time < seg_end) {
             if (long(r.edges.size()) >= opt.max_steps)
                 throw InputError("the replay did not end within " + std::to_string(opt.max_steps) +
@@ -68,12 +100,19 @@ RolloutResult rollout(const Environment& env, const Policy& pol, const Schedule&
                 throw InputError("node " + std::to_string(node) + " (clip " + std::to_string(g.nodes[node].clip) +
                                  ", frame " + std::to_string(g.nodes[node].frame) +
                                  ") is a dead end: no edge leaves it, so the walk cannot continue");
-            int ctx = pol.mode == StateMode::Paper ? seg_ctx[seg] : env.bin_of(relative_angle(theta, pose.yaw));
             int e;
             if (opt.epsilon > 0 && rng.uniform() < opt.epsilon) e = out[rng.below(out.size())];
-            else e = pol.greedy_edge(g, node, ctx);
+            else e = greedy_choice(env, pol, opt, node, pose, seg_ctx[seg], theta, x0, z0);
             r.rewards.push_back(env.reward(e, pose.yaw, theta));
             pose = env.step(pose, e);
+            // The course begins where the character first walks within 30 deg of the target: a
+            // turn onto a new direction cannot happen on the spot, and a course through the
+            // corner would make it weave back to a line it was never on.
+            if (!anchored) {
+                x0 = pose.x;
+                z0 = pose.z;
+                anchored = r.rewards.back() >= kCourseAnchorCos;
+            }
             r.edges.push_back(e);
             r.poses.push_back(pose);
             r.segment.push_back(int(seg));
@@ -114,6 +153,13 @@ double path_length(const RolloutResult& r) {
     double l = 0;
     for (size_t i = 1; i < r.poses.size(); ++i) l += std::hypot(r.poses[i].x - r.poses[i - 1].x, r.poses[i].z - r.poses[i - 1].z);
     return l;
+}
+
+double heading_error(const RolloutResult& r, double target, int from) {
+    if (r.poses.empty() || from < 0 || from >= int(r.poses.size())) return 0.0;
+    const double dx = r.poses.back().x - r.poses[from].x, dz = r.poses.back().z - r.poses[from].z;
+    if (dx == 0 && dz == 0) return 0.0;
+    return angle_difference(target, det::atan2(dz, dx));
 }
 
 double mean_reward(const RolloutResult& r) {

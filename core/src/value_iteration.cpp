@@ -27,6 +27,8 @@ ViResult iterate(const Environment& env, int C, const ViParams& p, R reward, N n
     const int E = env.edges(), V = env.nodes();
     auto disc = discounts(env, p);
     ViResult res;
+    res.gamma = p.gamma;
+    res.gamma_per_second = p.gamma_per_second;
     res.q.assign(size_t(C) * E, 0.0);
     res.v.assign(size_t(C) * V, 0.0);
     std::vector<double> nv(res.v.size());
@@ -79,6 +81,8 @@ Policy vi_policy(const Environment& env, const ViResult& r) {
     p.q = r.q;
     p.graph_shape = graph_shape_hash(env.graph());
     p.schedule = "value-iteration";
+    p.gamma = r.gamma;
+    p.gamma_per_second = r.gamma_per_second;
     return p;
 }
 

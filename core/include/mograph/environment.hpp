@@ -37,6 +37,32 @@ Pose step_pose(const Pose& p, const GraphEdge& e);
 // `yaw`, wrapped to [0, 2 pi).
 double relative_angle(double target_angle, double yaw);
 
+// Where an episode starts (QParams::start).
+//   random: a uniformly random node, at that node's own pose in its clip (the default; every
+//     existing Q-table was trained so).
+//   fixed[:NODE]: always NODE, its root placed at the origin with the heading its clip has at that
+//     frame (translation only: the clip is not turned). Without NODE: the first frame of the first
+//     clip, which SCC pruning always removes (no edge enters a clip's frame 0), so the surviving
+//     node nearest to it: the lowest (clip, frame) in the graph, i.e. clip 0's first choice frame
+//     (node 0 of every graph build_motion_graph makes). This is the closest reading of the seed's
+//     figures, which start every trajectory at the same place.
+struct StartSpec {
+    enum class Kind { Random, Fixed };
+    Kind kind = Kind::Random;
+    int node = -1;               // Fixed: the start node; -1 = the node nearest clip 0's first frame
+    bool fixed() const { return kind == Kind::Fixed; }
+};
+// "random" | "fixed" | "fixed:NODE" (NODE a whole number >= 0); anything else throws InputError.
+StartSpec parse_start(const std::string& text);
+// Canonical text, parseable again: "random", "fixed", "fixed:12".
+std::string start_text(const StartSpec& s);
+
+// A character state to start from: a node and a world pose.
+struct StartState {
+    int node = 0;
+    Pose pose;
+};
+
 struct EnvOptions {
     StateMode mode = StateMode::Paper;
     int bins = 16;                // relative mode: bins of the target's angle in the heading frame
@@ -58,6 +84,13 @@ public:
     // Where an episode or a rollout starting at `node` stands: the node's frame in its source
     // clip (root on the ground, root heading), or the origin facing +z when the graph has no clips.
     Pose start_pose(int node) const;
+    // The node nearest the first frame of the first clip: the lowest (clip, frame) among the
+    // nodes (node 0 when the graph has no clips).
+    int first_clip_node() const;
+    // The fixed start of `s` (s.node, or first_clip_node() when s.node < 0): the node's pose with
+    // the root moved to the origin. Throws InputError for a node outside the graph. A random spec
+    // gives the same as fixed (the replays of every protocol start there).
+    StartState fixed_start(const StartSpec& s) const;
 
     // Reward joint's ground displacement over the edge in the edge's first-frame heading frame.
     double disp_x(int e) const { return ux_[e] * len_[e]; }

@@ -25,6 +25,7 @@ struct Policy {
     // Provenance (informative, kept in the JSON).
     std::string schedule;
     uint64_t seed = 0;
+    std::string start = "random";       // start_text() of the training episodes' start (StartSpec)
     double mu = 0, gamma = 0, epsilon = 0;
     bool gamma_per_second = false;
     int episodes = 0, max_steps = 0;
@@ -35,6 +36,18 @@ struct Policy {
     // (deterministic, no random draw, so a replay is reproducible from the table alone).
     int greedy_edge(const MotionGraph& g, int node, int ctx) const;
 };
+
+// Relative mode at run time, for the target at the exact angle rho in the heading frame (not
+// rounded to a bin): the edge maximising Eq.4 at rho plus the discounted value of where it leads,
+// gamma_e V(to, rho + dyaw_e), with V(n, .) = max over n's edges of Q(bin, .) interpolated linearly
+// between the two nearest bin centres. Rounding to a bin makes every angle within +-half a bin
+// look the same, so a policy that looks up bins drifts by up to half a bin (11 deg at 16 bins);
+// this choice feels every degree. gamma_e is the policy's gamma (gamma^duration with
+// gamma_per_second). Ties go to the lowest edge index.
+int steer_edge(const Environment& env, const Policy& p, int node, double rho);
+
+// V(node, rho) of a relative policy, interpolated between the two nearest bin centres.
+double interpolated_value(const Environment& env, const Policy& p, int node, double rho);
 
 // FNV-1a over the node and edge counts, mode, contexts and the raw bytes of every Q value.
 std::string q_table_hash(const Policy& p);

@@ -19,11 +19,15 @@
 // time); the extracted policy breaks ties toward the lowest edge index.
 //
 // Paper mode: state (node, direction index); the reward (Eq.4) uses the character's true world
-// heading, which is not in the state (as in the seed). An episode starts at the start node's own
-// pose in its clip. Relative mode: state (node, bin of the target's angle in the heading frame);
-// reward and next bin come from the bin's centre, so the learned MDP is deterministic. An episode
-// starts in a uniformly random bin (one policy serves every direction), the world target being
-// the schedule's direction and the start heading set to match the bin.
+// heading, which is not in the state (as in the seed). Relative mode: state (node, bin of the
+// target's angle in the heading frame); reward and next bin come from the bin's centre, so the
+// learned MDP is deterministic.
+// Start of an episode (QParams::start, environment.hpp's StartSpec):
+//   random (default): a random node at its own pose in its clip; in relative mode also a uniformly
+//     random bin (one policy serves every direction), the start heading set to match the bin.
+//   fixed: always the fixed start state (Environment::fixed_start); in relative mode its bin is
+//     the one the schedule's direction falls in from that heading, so the Q-table then depends on
+//     the schedule as in paper mode. No random draw is spent on the start.
 #pragma once
 #include <cstdint>
 #include <vector>
@@ -43,6 +47,7 @@ struct QParams {
     double epsilon = -1;         // exploration rate; < 0 = the mode's default (above)
     bool gamma_per_second = false;
     uint64_t seed = 1;
+    StartSpec start;             // random (default) or fixed[:NODE]
 };
 
 // One episode as it was played: poses[0] is the start, poses[i+1] the pose after edges[i].
@@ -50,6 +55,7 @@ struct EpisodeTrace {
     long episode = -1;           // 0-based
     int start_node = -1;
     double target_angle = 0;     // world direction (from +x toward +z)
+    int start_bin = -1;          // relative mode: the bin of the first step
     std::vector<int> edges;
     std::vector<Pose> poses;
     std::vector<double> rewards;
@@ -89,6 +95,8 @@ public:
 private:
     void run_episode(bool record, EpisodeTrace* trace);
     int choose(int node, int ctx);
+    // The episode's start node, pose and context (draws from the Rng for random starts only).
+    void start_episode(double theta, int seg, int& node, Pose& pose, int& ctx);
 
     const Environment* env_;
     Schedule schedule_;
@@ -98,6 +106,7 @@ private:
     std::vector<double> q_;
     std::vector<double> discount_;   // per edge: gamma or gamma^duration
     std::vector<int> seg_ctx_;       // per schedule segment: its direction index
+    StartState fixed_;               // fixed starts: where every episode begins
     long episode_ = 0, total_ = 0, steps_ = 0;
     std::vector<double> returns_;
     EpisodeTrace first_, last_;

@@ -14,12 +14,26 @@
 
 namespace mograph {
 
+// How a relative-mode policy is asked for the next edge (paper mode always looks up its table).
+enum class Steering {
+    Bins,        // greedy in the bin of the true heading (Policy::greedy_edge): drifts by up to half a bin
+    ExactAngle,  // steer_edge() at the exact angle (policy.hpp): feels every degree
+};
+
 struct RolloutOptions {
     int start_node = 0;
     std::optional<Pose> start;    // default: the start node's own pose (Environment::start_pose)
     double epsilon = 0;           // 0 = greedy
     uint64_t seed = 1;            // for epsilon > 0
     long max_steps = 1000000;     // a seconds schedule over zero-length edges would never end
+    // Relative mode only. Steering, and the course: with course_lookahead > 0 each replay segment
+    // holds a course, the line in the asked direction through the pose where the character first
+    // walks within 30 deg of it (after the turn onto the new direction), and the policy is asked
+    // for the direction toward the point course_lookahead metres ahead on that line (pure
+    // pursuit), so sideways drift is steered back instead of adding up. Eq.4 still scores every
+    // step against the asked direction itself.
+    Steering steering = Steering::ExactAngle;
+    double course_lookahead = 3.0;  // metres, about two seconds of walking; 0 = direction only
 };
 
 struct RolloutResult {
@@ -50,6 +64,9 @@ struct SegmentStats {
 std::vector<SegmentStats> segment_stats(const RolloutResult& r, const Schedule& replay);
 
 double path_length(const RolloutResult& r);
+// Signed angle from `target` to the direction of the displacement poses[from] -> poses.back()
+// (radians in (-pi, pi], from +x toward +z; 0 when the character did not move).
+double heading_error(const RolloutResult& r, double target, int from = 0);
 double mean_reward(const RolloutResult& r);
 // Signed difference b - a wrapped to (-pi, pi].
 double angle_difference(double a, double b);

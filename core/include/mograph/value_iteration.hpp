@@ -27,6 +27,8 @@ struct ViResult {
     int iterations = 0;
     double residual = 0;           // last sweep's max |dV|
     bool converged = false;
+    double gamma = 0.9;            // the discount it was solved with (vi_policy keeps it, so
+    bool gamma_per_second = false; // steer_edge discounts as the optimum did)
 };
 
 ViResult value_iteration_relative(const Environment& env, const ViParams& p = {});
