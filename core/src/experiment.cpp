@@ -1,25 +1,43 @@
+// One seed of one configuration: train, replay at and beyond the training horizon, measure.
+// Configurations over N seeds and the whole report: experiment_runs.cpp; tables: experiment_report.cpp.
 #include "mograph/experiment.hpp"
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 
+#include "experiment_internal.hpp"
 #include "mograph/error.hpp"
-#include "mograph/graph_build.hpp"
-#include "mograph/rollout.hpp"
 #include "mograph/schedule.hpp"
 #include "mograph/svg_plot.hpp"
-#include "mograph/value_iteration.hpp"
 
 namespace mograph {
 
-namespace {
+namespace detail {
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 double deg(double rad) { return rad * (180.0 / det::kPi); }
+
+std::string pct(double ratio) {
+    char b[16];
+    std::snprintf(b, sizeof b, "%g", ratio * 100);
+    return b;
+}
+
+std::string config_id(const std::string& experiment, double ratio, StateMode mode, const StartSpec& start) {
+    std::string id = experiment + "_r" + pct(ratio) + "_" + mode_name(mode);
+    if (start.fixed()) id += start.node < 0 ? "_fixed" : "_fixed" + std::to_string(start.node);
+    return id;
+}
+
+}  // namespace detail
+
+using namespace detail;
+
+namespace {
 
 double mean_of(const std::vector<double>& v, size_t from, size_t to) {
     double s = 0;
@@ -28,20 +46,15 @@ double mean_of(const std::vector<double>& v, size_t from, size_t to) {
     return n ? s / double(n) : 0.0;
 }
 
-std::string pct(double ratio) {
-    char b[16];
-    std::snprintf(b, sizeof b, "%g", ratio * 100);
-    return b;
+double closure_of(const RolloutResult& r) {
+    const double len = path_length(r);
+    const double end = r.poses.empty() ? 0 : std::hypot(r.poses.back().x - r.poses.front().x, r.poses.back().z - r.poses.front().z);
+    return len > 0 ? end / len : 0.0;
 }
 
-std::vector<std::string> labels_of(const Schedule& s) {
-    std::vector<std::string> l;
-    for (const auto& seg : s.segments) l.push_back(seg.label);
-    return l;
-}
-
-nlohmann::json replay_metrics(const RolloutResult& r, const Schedule& replay) {
+nlohmann::json replay_metrics(const RolloutResult& r, const Schedule& replay, const char* label) {
     nlohmann::json j;
+    j["label"] = label;
     j["schedule"] = replay.text();
     j["steps"] = r.steps();
     j["duration"] = r.duration;
@@ -69,14 +82,219 @@ nlohmann::json replay_metrics(const RolloutResult& r, const Schedule& replay) {
     j["segments"] = segs;
     j["turns_deg"] = turns;
     double len = path_length(r);
-    double end = r.poses.empty() ? 0 : std::hypot(r.poses.back().x - r.poses.front().x, r.poses.back().z - r.poses.front().z);
     j["path_length"] = len;
-    j["end_distance"] = end;
-    j["end_distance_over_path"] = len > 0 ? end / len : 0.0;
+    j["end_distance"] = closure_of(r) * len;
+    j["end_distance_over_path"] = closure_of(r);
     return j;
 }
 
+nlohmann::json training_metrics(const QLearner& learner, const ConfigSetup& c, const QParams& qp, double seconds) {
+    const auto& ret = learner.returns();
+    size_t n = ret.size(), w = std::min<size_t>(100, n);
+    auto mean_rewards = [](const EpisodeTrace& e) { return mean_of(e.rewards, 0, e.rewards.size()); };
+    return {{"schedule", c.training.text()},
+            {"episodes", learner.episodes_done()},
+            {"steps_per_episode", qp.max_steps},
+            {"mu", qp.mu},
+            {"gamma", qp.gamma},
+            {"gamma_per_second", qp.gamma_per_second},
+            {"epsilon", qp.epsilon},
+            {"seed", qp.seed},
+            {"start", start_text(qp.start)},
+            {"start_node", learner.first_episode().start_node},
+            {"bins", c.mode == StateMode::Relative ? c.env->bins() : 0},
+            {"seconds", seconds},
+            {"steps_per_second", seconds > 0 ? double(learner.steps_done()) / seconds : 0.0},
+            {"first_episode_mean_reward", mean_rewards(learner.first_episode())},
+            {"last_episode_mean_reward", mean_rewards(learner.last_episode())},
+            {"first_100_mean_return", mean_of(ret, 0, w)},
+            {"last_100_mean_return", mean_of(ret, n - w, n)}};
+}
+
+// The square x, z, -x, -z at the horizon: closure, and how far each turn is from a left quarter turn.
+nlohmann::json square_metrics(const RolloutResult& r, const Schedule& square) {
+    nlohmann::json m = replay_metrics(r, square, "the square x, z, -x, -z at the training horizon");
+    double err = 0;
+    for (const auto& t : m["turns_deg"]) err += std::fabs(t.get<double>() - 90.0);
+    m["turn_error_deg"] = m["turns_deg"].empty() ? 0.0 : err / double(m["turns_deg"].size());
+    return m;
+}
+
+// Heading error of `p` toward the first direction of c.heading: over its second segment.
+double heading_error_deg(const ConfigSetup& c, const Policy& p, const RolloutOptions& ro, double* from_start = nullptr) {
+    RolloutResult r = rollout(*c.env, p, c.heading, ro);
+    int from = 0;
+    while (from < r.steps() && r.segment[from] == 0) ++from;
+    if (from_start) *from_start = deg(heading_error(r, c.heading.segments[0].angle));
+    return deg(heading_error(r, c.heading.segments[0].angle, from));
+}
+
+nlohmann::json heading_metrics(const ConfigSetup& c, const Policy& p, const RolloutOptions& ro) {
+    double from_start = 0;
+    const double e = heading_error_deg(c, p, ro, &from_start);
+    nlohmann::json h = {{"schedule", c.heading.text()}, {"error_deg", e}, {"abs_error_deg", std::fabs(e)},
+                        {"error_from_start_deg", from_start}};
+    if (c.mode == StateMode::Relative) {
+        RolloutOptions bins = ro;
+        bins.steering = Steering::Bins;
+        bins.course_lookahead = 0;
+        h["abs_error_bins_deg"] = std::fabs(heading_error_deg(c, p, bins));
+    }
+    return h;
+}
+
+// What a training episode sees, without exploration: greedy episodes of max_steps steps from
+// every node (its own pose), one per trained direction; the mean reward per direction.
+nlohmann::json all_starts_metrics(const ConfigSetup& c, const Policy& policy, const RolloutOptions& eval) {
+    nlohmann::json greedy = nlohmann::json::array();
+    for (double a : c.training.directions()) {
+        Schedule one = parse_replay_schedule(std::to_string(c.opt->q.max_steps) + ":" + direction_label(a));
+        double sum = 0;
+        for (int n = 0; n < c.g->node_count(); ++n) {
+            RolloutOptions o = eval;
+            o.start_node = n;
+            o.start.reset();
+            sum += mean_reward(rollout(*c.env, policy, one, o));
+        }
+        greedy.push_back({{"direction", direction_label(a)}, {"mean_reward", sum / c.g->node_count()}});
+    }
+    return greedy;
+}
+
+// The flat numbers aggregated over seeds (keys sort, so the tables come out in a fixed order).
+nlohmann::json headline_of(const nlohmann::json& m) {
+    nlohmann::json h = nlohmann::json::object();
+    const int steps = m["training"]["steps_per_episode"];
+    h["episode_1_reward"] = m["training"]["first_episode_mean_reward"];
+    h["last_episode_reward"] = m["training"]["last_episode_mean_reward"];
+    h["last_100_reward"] = m["training"]["last_100_mean_return"].get<double>() / steps;
+    for (const char* part : {"horizon", "replay"}) {
+        const auto& r = m[part];
+        const std::string p = part;
+        h[p + "_reward"] = r["mean_reward"];
+        h[p + "_closure"] = r["end_distance_over_path"];
+        for (size_t i = 0; i < r["segments"].size(); ++i)
+            h[p + "_reward_" + std::to_string(i + 1)] = r["segments"][i]["mean_reward"];
+        for (size_t i = 0; i < r["turns_deg"].size(); ++i) h[p + "_turn_" + std::to_string(i + 1)] = r["turns_deg"][i];
+    }
+    if (m.contains("square")) {
+        h["square_closure"] = m["square"]["end_distance_over_path"];
+        h["square_turn_error"] = m["square"]["turn_error_deg"];
+    }
+    if (m.contains("heading")) {
+        for (const auto& [k, v] : m["heading"].items())
+            if (v.is_number()) h["heading_" + k] = v;
+    }
+    for (const auto& d : m["greedy_episodes_all_starts"]) h["all_starts_reward_" + d["direction"].get<std::string>()] = d["mean_reward"];
+    if (m.contains("value_iteration")) h["vi_gap"] = m["value_iteration"]["gap"];
+    return h;
+}
+
 }  // namespace
+
+namespace detail {
+
+RolloutOptions eval_options(const ConfigSetup& c) {
+    RolloutOptions ro;
+    ro.start_node = c.eval.node;
+    ro.start = c.eval.pose;
+    ro.steering = c.opt->steering;
+    ro.course_lookahead = c.opt->course_lookahead;
+    return ro;
+}
+
+ConfigSetup make_config(const MotionGraph& g, const Environment& env, const ViResult* vi, const std::string& experiment,
+                        double ratio, const StartSpec& start, const ExperimentOptions& opt) {
+    ConfigSetup c;
+    c.g = &g;
+    c.env = &env;
+    c.vi = vi;
+    c.opt = &opt;
+    c.experiment = experiment;
+    c.mode = env.options().mode;
+    c.ratio = ratio;
+    c.start = start;
+    c.id = config_id(experiment, ratio, c.mode, start);
+    c.training = scaled_to(training_preset(experiment), opt.episodes);
+    c.horizon = parse_replay_schedule(horizon_schedule_for(experiment, opt.q.max_steps));
+    c.replay = parse_replay_schedule(replay_schedule_for(experiment, opt.replay_seconds));
+    c.square = parse_replay_schedule(horizon_schedule_for("exp2-2", opt.q.max_steps));
+    char b[64];
+    std::snprintf(b, sizeof b, "%gs:+x,%gs:+x", opt.heading_lead_in, opt.heading_seconds);
+    c.heading = parse_replay_schedule(b);
+    c.eval = env.fixed_start(start);
+    return c;
+}
+
+SeedOutcome run_seed(const ConfigSetup& c, uint64_t seed, const Progress& progress) {
+    auto t0 = std::chrono::steady_clock::now();
+    QParams qp = resolved(c.opt->q, c.mode);
+    qp.seed = seed;
+    qp.start = c.start;
+    QLearner learner(*c.env, c.training, qp);
+    while (!learner.done()) {
+        learner.train_some(std::max<long>(1, learner.total_episodes() / 10));
+        if (progress) progress(c.id, double(learner.episodes_done()) / double(learner.total_episodes()));
+    }
+    const double train_seconds = seconds_since(t0);
+    SeedOutcome out;
+    const Policy policy = learner.policy();
+    out.q_hash = q_table_hash(policy);
+    const RolloutOptions ro = eval_options(c);
+    out.horizon = rollout(*c.env, policy, c.horizon, ro);
+    out.replay = rollout(*c.env, policy, c.replay, ro);
+    nlohmann::json& m = out.metrics;
+    m["seed"] = seed;
+    m["q_hash"] = out.q_hash;
+    m["training"] = training_metrics(learner, c, qp, train_seconds);
+    m["horizon"] = replay_metrics(out.horizon, c.horizon, "at the training horizon: max_steps steps per direction");
+    m["horizon"]["start_node"] = c.eval.node;
+    m["replay"] = replay_metrics(out.replay, c.replay, "beyond the training horizon");
+    m["replay"]["start_node"] = c.eval.node;
+    if (c.experiment != "exp1") m["square"] = square_metrics(rollout(*c.env, policy, c.square, ro), c.square);
+    if (c.experiment == "exp1") m["heading"] = heading_metrics(c, policy, ro);
+    m["greedy_episodes_all_starts"] = all_starts_metrics(c, policy, ro);
+    if (c.vi) {
+        const int steps = c.opt->q.max_steps;
+        const double q_model = model_mean_reward(*c.env, policy.q, steps), vi_model = model_mean_reward(*c.env, c.vi->q, steps);
+        m["value_iteration"] = {{"model_mean_reward_optimum", vi_model}, {"model_mean_reward_q_learning", q_model},
+                                {"gap", vi_model - q_model}};
+    }
+    m["headline"] = headline_of(m);
+    m["run_seconds"] = seconds_since(t0);
+    out.first = learner.first_episode();
+    out.last = learner.last_episode();
+    out.returns = learner.returns();
+    return out;
+}
+
+// The root frame by frame (dense_path) for the first line, edge ends for the others, coloured
+// by the replay segment of each step.
+TrajectoryLine figure_line(const Environment& env, const std::vector<Pose>& poses, const std::vector<int>& edges,
+                           const std::vector<int>& seg_of_step, bool dense) {
+    TrajectoryLine t;
+    if (!dense || poses.empty()) {
+        t.poses = poses;
+        t.segment = seg_of_step;
+        return t;
+    }
+    std::vector<int> step;
+    t.poses = dense_path(env, poses.front(), edges, &step);
+    t.segment.assign(t.poses.size() > 0 ? t.poses.size() - 1 : 0, 0);
+    for (size_t k = 0; k + 1 < t.poses.size(); ++k) {
+        int st = step[k + 1];
+        t.segment[k] = st < int(seg_of_step.size()) ? seg_of_step[st] : 0;
+    }
+    return t;
+}
+
+std::vector<std::string> labels_of(const Schedule& s) {
+    std::vector<std::string> l;
+    for (const auto& seg : s.segments) l.push_back(seg.label);
+    return l;
+}
+
+}  // namespace detail
 
 std::string replay_schedule_for(const std::string& experiment, double t) {
     char b[32];
@@ -93,246 +311,50 @@ std::string replay_schedule_for(const std::string& experiment, double t) {
     throw InputError("no replay schedule for " + experiment);
 }
 
+std::string horizon_schedule_for(const std::string& experiment, int steps) {
+    if (steps < 1) throw InputError("the training horizon must be at least one step, got " + std::to_string(steps));
+    std::string s;
+    for (const auto& seg : training_preset(experiment).segments)
+        s += (s.empty() ? "" : ",") + std::to_string(steps) + ":" + seg.label;
+    return s;
+}
+
 ExperimentRun run_experiment(const MotionGraph& g, const std::string& experiment, StateMode mode, double ratio,
                              const ExperimentOptions& opt, const Progress& progress) {
-    auto t0 = std::chrono::steady_clock::now();
-    ExperimentRun run;
-    run.experiment = experiment;
-    run.mode = mode;
-    run.ratio = ratio;
-    run.id = experiment + "_r" + pct(ratio) + "_" + mode_name(mode);
-
     EnvOptions eo;
     eo.mode = mode;
     eo.bins = opt.bins;
     Environment env(g, eo);
-    Schedule training = scaled_to(training_preset(experiment), opt.episodes);
-    const QParams qp = resolved(opt.q, mode);
-    QLearner learner(env, training, qp);
-    auto tt = std::chrono::steady_clock::now();
-    while (!learner.done()) {
-        learner.train_some(std::max<long>(1, learner.total_episodes() / 20));
-        if (progress) progress(run.id, double(learner.episodes_done()) / double(learner.total_episodes()));
-    }
-    double train_seconds = seconds_since(tt);
-    Policy policy = learner.policy();
-    run.q_hash = q_table_hash(policy);
-
-    Schedule replay = parse_replay_schedule(replay_schedule_for(experiment, opt.replay_seconds));
-    RolloutOptions ro;
-    ro.start_node = opt.start_node < g.node_count() ? opt.start_node : 0;
-    RolloutResult r = rollout(env, policy, replay, ro);
-
-    nlohmann::json m;
-    m["id"] = run.id;
-    m["experiment"] = experiment;
-    m["mode"] = mode_name(mode);
-    m["ratio"] = ratio;
-    int frames = 0;
-    for (const auto& c : g.clips) frames += c.frames();
-    m["graph"] = {{"nodes", g.node_count()}, {"edges", g.edge_count()}, {"clips", int(g.clips.size())}, {"frames", frames}};
-    const auto& ret = learner.returns();
-    size_t n = ret.size(), w = std::min<size_t>(100, n);
-    auto mean_rewards = [](const EpisodeTrace& e) { return mean_of(e.rewards, 0, e.rewards.size()); };
-    m["training"] = {{"schedule", training.text()},
-                     {"episodes", learner.episodes_done()},
-                     {"steps_per_episode", opt.q.max_steps},
-                     {"mu", qp.mu},
-                     {"gamma", opt.q.gamma},
-                     {"gamma_per_second", opt.q.gamma_per_second},
-                     {"epsilon", qp.epsilon},
-                     {"seed", opt.q.seed},
-                     {"bins", mode == StateMode::Relative ? opt.bins : 0},
-                     {"seconds", train_seconds},
-                     {"steps_per_second", train_seconds > 0 ? double(learner.steps_done()) / train_seconds : 0.0},
-                     {"q_hash", run.q_hash},
-                     {"first_episode_mean_reward", mean_rewards(learner.first_episode())},
-                     {"last_episode_mean_reward", mean_rewards(learner.last_episode())},
-                     {"first_100_mean_return", mean_of(ret, 0, w)},
-                     {"last_100_mean_return", mean_of(ret, n - w, n)}};
-    m["replay"] = replay_metrics(r, replay);
-    m["replay"]["start_node"] = ro.start_node;
-
-    // What a training episode sees, without exploration: greedy episodes of max_steps steps from
-    // every node (its own pose), one per trained direction; the mean reward per direction.
-    nlohmann::json greedy = nlohmann::json::array();
-    for (double a : training.directions()) {
-        Schedule one = parse_replay_schedule(std::to_string(opt.q.max_steps) + ":" + direction_label(a));
-        double sum = 0;
-        for (int n = 0; n < g.node_count(); ++n) {
-            RolloutOptions o;
-            o.start_node = n;
-            sum += mean_reward(rollout(env, policy, one, o));
-        }
-        greedy.push_back({{"direction", direction_label(a)}, {"mean_reward", sum / g.node_count()}});
-    }
-    m["greedy_episodes_all_starts"] = greedy;
-
+    ViResult vi;
     if (mode == StateMode::Relative) {
         ViParams vp;
         vp.gamma = opt.q.gamma;
         vp.gamma_per_second = opt.q.gamma_per_second;
-        ViResult vi = value_iteration_relative(env, vp);
-        double q_model = model_mean_reward(env, policy.q, opt.q.max_steps);
-        double vi_model = model_mean_reward(env, vi.q, opt.q.max_steps);
-        RolloutResult rv = rollout(env, vi_policy(env, vi), replay, ro);
-        m["value_iteration"] = {{"iterations", vi.iterations},
-                                {"converged", vi.converged},
-                                {"model_mean_reward_optimum", vi_model},
-                                {"model_mean_reward_q_learning", q_model},
-                                {"gap", vi_model - q_model},
-                                {"replay_mean_reward_optimum", mean_reward(rv)}};
+        vi = value_iteration_relative(env, vp);
     }
-
-    const std::string what = experiment + ", ratio " + pct(ratio) + " %, " + mode_name(mode) + " mode";
-    // Figures follow the root frame by frame (dense_path), coloured by the replay segment.
-    auto figure = [&](const std::vector<Pose>& poses, const std::vector<int>& edges, const std::vector<int>& seg_of_step,
-                      const std::vector<std::string>& labels, const std::string& title) {
-        std::vector<int> step;
-        std::vector<Pose> dense = dense_path(env, poses.front(), edges, &step);
-        std::vector<int> seg(dense.size() > 0 ? dense.size() - 1 : 0, 0);
-        for (size_t k = 0; k + 1 < dense.size(); ++k) {
-            int st = step[k + 1];
-            seg[k] = st < int(seg_of_step.size()) ? seg_of_step[st] : 0;
-        }
-        return trajectory_svg(dense, seg, labels, title);
-    };
-    const auto& f = learner.first_episode();
-    const auto& l = learner.last_episode();
-    run.svg_first = figure(f.poses, f.edges, std::vector<int>(f.edges.size(), 0), {direction_label(f.target_angle)},
-                           "episode 1: " + what);
-    run.svg_last = figure(l.poses, l.edges, std::vector<int>(l.edges.size(), 0), {direction_label(l.target_angle)},
-                          "episode " + std::to_string(l.episode + 1) + ": " + what);
-    run.svg_curve = learning_curve_svg(ret, 100, "learning curve: " + what);
-    run.svg_replay = figure(r.poses, r.edges, r.segment, labels_of(replay), "greedy replay: " + what);
-    m["run_seconds"] = seconds_since(t0);
-    run.metrics = m;
+    ConfigSetup c = make_config(g, env, mode == StateMode::Relative ? &vi : nullptr, experiment, ratio, opt.q.start, opt);
+    SeedOutcome s = run_seed(c, opt.q.seed, progress);
+    ExperimentRun run;
+    run.id = c.id;
+    run.experiment = experiment;
+    run.mode = mode;
+    run.ratio = ratio;
+    run.start = opt.q.start;
+    run.q_hash = s.q_hash;
+    run.metrics = s.metrics;
+    run.metrics["id"] = c.id;
+    run.metrics["experiment"] = experiment;
+    run.metrics["mode"] = mode_name(mode);
+    run.metrics["ratio"] = ratio;
+    run.metrics["graph"] = {{"nodes", g.node_count()}, {"edges", g.edge_count()}, {"clips", int(g.clips.size())}};
+    if (c.vi) run.metrics["value_iteration"]["iterations"] = vi.iterations;
+    Figures f = draw_figures(c, {s});
+    run.svg_first = f.first;
+    run.svg_last = f.last;
+    run.svg_curve = f.curve;
+    run.svg_replay = f.replay;
+    run.svg_horizon = f.horizon;
     return run;
-}
-
-ExperimentReport run_paper_experiments(const std::vector<Motion>& clips, const ExperimentOptions& opt,
-                                       const Progress& progress) {
-    if (clips.empty()) throw InputError("no motion to build a graph from");
-    if (opt.episodes <= 0) throw InputError("episodes must be positive, got " + std::to_string(opt.episodes));
-    check_q_params(resolved(opt.q, StateMode::Paper));  // fail before building any graph
-    if (opt.ratios.empty() || opt.experiments.empty() || opt.modes.empty())
-        throw InputError("nothing to run: no ratios, experiments or modes");
-    ExperimentReport rep;
-    nlohmann::json graphs = nlohmann::json::array();
-    const double total = double(opt.ratios.size() * (1 + opt.experiments.size() * opt.modes.size()));
-    double done = 0;
-    for (double ratio : opt.ratios) {
-        GraphParams gp = opt.graph;
-        gp.ratio = ratio;
-        auto t0 = std::chrono::steady_clock::now();
-        MotionGraph g = build_motion_graph(clips, gp, [&](const std::string&, double f) {
-            if (progress) progress("graph", (done + f) / total);
-        });
-        graphs.push_back({{"ratio", ratio}, {"nodes", g.node_count()}, {"edges", g.edge_count()}, {"seconds", seconds_since(t0)}});
-        done += 1;
-        for (const auto& exp : opt.experiments)
-            for (StateMode mode : opt.modes) {
-                rep.runs.push_back(run_experiment(g, exp, mode, ratio, opt, [&](const std::string& s, double f) {
-                    if (progress) progress(s, (done + f) / total);
-                }));
-                done += 1;
-            }
-    }
-    nlohmann::json runs = nlohmann::json::array();
-    for (const auto& r : rep.runs) {
-        nlohmann::json k = {{"id", r.id}, {"experiment", r.experiment}, {"mode", mode_name(r.mode)}, {"ratio", r.ratio},
-                            {"replay_mean_reward", r.metrics["replay"]["mean_reward"]},
-                            {"turns_deg", r.metrics["replay"]["turns_deg"]},
-                            {"end_distance_over_path", r.metrics["replay"]["end_distance_over_path"]},
-                            {"q_hash", r.q_hash}};
-        if (r.metrics.contains("value_iteration")) k["vi_gap"] = r.metrics["value_iteration"]["gap"];
-        runs.push_back(k);
-    }
-    rep.summary = {{"clips", int(clips.size())}, {"episodes", opt.episodes}, {"steps", opt.q.max_steps},
-                   {"mu_paper", resolved(opt.q, StateMode::Paper).mu}, {"mu_relative", resolved(opt.q, StateMode::Relative).mu},
-                   {"epsilon_paper", resolved(opt.q, StateMode::Paper).epsilon},
-                   {"epsilon_relative", resolved(opt.q, StateMode::Relative).epsilon},
-                   {"gamma", opt.q.gamma}, {"seed", opt.q.seed},
-                   {"bins", opt.bins}, {"replay_seconds", opt.replay_seconds}, {"graphs", graphs}, {"runs", runs}};
-    if (progress) progress("done", 1.0);
-    return rep;
-}
-
-std::vector<std::pair<std::string, std::string>> ExperimentReport::files() const {
-    std::vector<std::pair<std::string, std::string>> f;
-    for (const auto& r : runs) {
-        f.emplace_back(r.id + "/episode_first.svg", r.svg_first);
-        f.emplace_back(r.id + "/episode_last.svg", r.svg_last);
-        f.emplace_back(r.id + "/learning_curve.svg", r.svg_curve);
-        f.emplace_back(r.id + "/replay.svg", r.svg_replay);
-        f.emplace_back(r.id + "/metrics.json", r.metrics.dump(2) + "\n");
-    }
-    f.emplace_back("summary.json", summary.dump(2) + "\n");
-    f.emplace_back("index.html", experiment_index_html(*this));
-    return f;
-}
-
-std::string experiment_index_html(const ExperimentReport& rep) {
-    auto fmt = [](const nlohmann::json& v, const char* f = "%.3f") {
-        if (!v.is_number()) return std::string("–");
-        char b[32];
-        std::snprintf(b, sizeof b, f, v.get<double>());
-        return std::string(b);
-    };
-    std::string h;
-    h += "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>mograph: the paper's experiments</title>\n";
-    h += "<style>body{font-family:sans-serif;margin:1.5em;color:#222}table{border-collapse:collapse;margin-bottom:1em}"
-         "td,th{border:1px solid #ccc;padding:3px 7px;font-size:13px;text-align:right}th{background:#f4f4f4}"
-         ".run{margin:1.2em 0 2em}.figs{display:flex;flex-wrap:wrap;gap:6px}.figs img{border:1px solid #ddd}"
-         "code{background:#f4f4f4;padding:1px 3px}</style></head><body>\n";
-    h += "<h1>Reinforcement learning over motion graphs: the paper's experiments</h1>\n";
-    const nlohmann::json s = rep.summary.is_object() ? rep.summary : nlohmann::json::object();
-    h += "<p>" + xml_escape(std::to_string(s.value("episodes", 0L))) + " episodes × " +
-         std::to_string(s.value("steps", 0)) + " steps, γ = " + fmt(s.value("gamma", nlohmann::json()), "%g") + "; paper mode μ = " +
-         fmt(s.value("mu_paper", nlohmann::json()), "%g") + ", ε = " + fmt(s.value("epsilon_paper", nlohmann::json()), "%g") +
-         "; relative mode μ = " + fmt(s.value("mu_relative", nlohmann::json()), "%g") + ", ε = " +
-         fmt(s.value("epsilon_relative", nlohmann::json()), "%g") + "; seed " + std::to_string(s.value("seed", 0ULL)) +
-         ". Paper mode: state = (node, target direction index), as the seed. Relative mode: state = (node, bin of the "
-         "target's angle in the character's heading frame), " + std::to_string(s.value("bins", 0)) +
-         " bins. Angles are measured from +x toward +z; plots draw z up, so the square of exp 2-2 runs "
-         "counter-clockwise.</p>\n";
-    h += "<h2>Summary</h2>\n<table><tr><th>run</th><th>nodes</th><th>edges</th><th>replay mean reward</th>"
-         "<th>turns at changes (deg)</th><th>end distance / path</th><th>gap to value iteration</th><th>train s</th></tr>\n";
-    for (const auto& r : rep.runs) {
-        const auto& m = r.metrics;
-        std::string turns;
-        for (const auto& t : m["replay"]["turns_deg"]) turns += (turns.empty() ? "" : ", ") + fmt(t, "%.0f");
-        h += "<tr><td style=\"text-align:left\"><a href=\"#" + r.id + "\">" + r.id + "</a></td><td>" +
-             std::to_string(m["graph"].value("nodes", 0)) + "</td><td>" + std::to_string(m["graph"].value("edges", 0)) +
-             "</td><td>" + fmt(m["replay"]["mean_reward"]) + "</td><td>" + (turns.empty() ? "–" : turns) + "</td><td>" +
-             fmt(m["replay"]["end_distance_over_path"]) + "</td><td>" +
-             (m.contains("value_iteration") ? fmt(m["value_iteration"]["gap"]) : std::string("–")) + "</td><td>" +
-             fmt(m["training"]["seconds"], "%.3f") + "</td></tr>\n";
-    }
-    h += "</table>\n";
-    for (const auto& r : rep.runs) {
-        const auto& m = r.metrics;
-        h += "<div class=\"run\" id=\"" + r.id + "\"><h2>" + r.id + "</h2>\n<p>";
-        h += "training schedule <code>" + xml_escape(m["training"].value("schedule", "")) + "</code>; replay <code>" +
-             xml_escape(m["replay"].value("schedule", "")) + "</code> from node " +
-             std::to_string(m["replay"].value("start_node", 0)) + "; mean reward of episode 1 " +
-             fmt(m["training"]["first_episode_mean_reward"]) + ", of the last episode " +
-             fmt(m["training"]["last_episode_mean_reward"]) + "; replay mean reward " + fmt(m["replay"]["mean_reward"]) +
-             " (";
-        std::string per;
-        for (const auto& d : m["replay"]["per_direction"])
-            per += (per.empty() ? "" : ", ") + d.value("direction", "") + " " + fmt(d["mean_reward"]);
-        std::string eps;
-        for (const auto& d : m["greedy_episodes_all_starts"])
-            eps += (eps.empty() ? "" : ", ") + d.value("direction", "") + " " + fmt(d["mean_reward"]);
-        h += per + "); greedy " + std::to_string(m["training"].value("steps_per_episode", 0)) +
-             "-step episodes from every node: " + eps + "; Q-table hash <code>" + r.q_hash + "</code>; <a href=\"" + r.id + "/metrics.json\">metrics.json</a></p>\n";
-        h += "<div class=\"figs\"><img src=\"" + r.id + "/episode_first.svg\" alt=\"episode 1\"><img src=\"" + r.id +
-             "/episode_last.svg\" alt=\"last episode\"><img src=\"" + r.id + "/replay.svg\" alt=\"greedy replay\"><img src=\"" +
-             r.id + "/learning_curve.svg\" alt=\"learning curve\"></div></div>\n";
-    }
-    h += "</body></html>\n";
-    return h;
 }
 
 }  // namespace mograph

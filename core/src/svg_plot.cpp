@@ -134,32 +134,53 @@ std::string svg_plot(const std::vector<SvgSeries>& series, const std::vector<Svg
     return o;
 }
 
-std::string trajectory_svg(const std::vector<Pose>& poses, const std::vector<int>& segment,
-                           const std::vector<std::string>& labels, const std::string& title) {
-    std::vector<SvgSeries> series;
-    // One polyline per run of equal segment index; legend entry once per label.
-    std::vector<bool> labelled(labels.size() + 1, false);
+namespace {
+
+// One polyline per run of equal segment index, coloured by the segment. Bold lines take the
+// legend entry of each label once (`labelled`); faint ones are thin, see-through and thinned.
+void add_segment_series(std::vector<SvgSeries>& series, const TrajectoryLine& t, const std::vector<std::string>& labels,
+                        bool faint, std::vector<bool>& labelled) {
+    const auto& poses = t.poses;
+    const auto& segment = t.segment;
+    const size_t stride = faint ? std::max<size_t>(1, poses.size() / 400) : 1;
     for (size_t i = 0; i + 1 < poses.size();) {
         int s = i < segment.size() ? segment[i] : 0;
         SvgSeries line;
         line.color = kPalette[(s < 0 ? 0 : s) % 8];
+        if (faint) {
+            line.width = 0.8;
+            line.opacity = 0.25;
+        }
         line.x.push_back(poses[i].x);
         line.y.push_back(poses[i].z);
         size_t j = i;
         while (j + 1 < poses.size() && (j < segment.size() ? segment[j] : 0) == s) {
-            line.x.push_back(poses[j + 1].x);
-            line.y.push_back(poses[j + 1].z);
             ++j;
+            if ((j - i) % stride == 0 || j + 1 == poses.size() || (j < segment.size() ? segment[j] : 0) != s) {
+                line.x.push_back(poses[j].x);
+                line.y.push_back(poses[j].z);
+            }
         }
-        if (s >= 0 && size_t(s) < labels.size() && !labelled[s]) {
+        if (!faint && s >= 0 && size_t(s) < labels.size() && !labelled[s]) {
             line.label = "target " + labels[s];
             labelled[s] = true;
         }
         series.push_back(line);
         i = j;
     }
+}
+
+}  // namespace
+
+std::string trajectories_svg(const std::vector<TrajectoryLine>& lines, const std::vector<std::string>& labels,
+                             const std::string& title) {
+    std::vector<SvgSeries> series;
+    std::vector<bool> labelled(labels.size() + 1, false);
+    for (size_t k = 1; k < lines.size(); ++k) add_segment_series(series, lines[k], labels, true, labelled);
+    if (!lines.empty()) add_segment_series(series, lines[0], labels, false, labelled);
     std::vector<SvgMarker> markers;
-    if (!poses.empty()) {
+    if (!lines.empty() && !lines[0].poses.empty()) {
+        const auto& poses = lines[0].poses;
         markers.push_back({poses.front().x, poses.front().z, "#000", "start", false});
         markers.push_back({poses.back().x, poses.back().z, "#666", "end", true});
     }
@@ -169,6 +190,11 @@ std::string trajectory_svg(const std::vector<Pose>& poses, const std::vector<int
     o.ylabel = "z (m)";
     o.equal_aspect = true;
     return svg_plot(series, markers, o);
+}
+
+std::string trajectory_svg(const std::vector<Pose>& poses, const std::vector<int>& segment,
+                           const std::vector<std::string>& labels, const std::string& title) {
+    return trajectories_svg({TrajectoryLine{poses, segment}}, labels, title);
 }
 
 std::string learning_curve_svg(const std::vector<double>& returns, int window, const std::string& title) {
@@ -203,6 +229,61 @@ std::string learning_curve_svg(const std::vector<double>& returns, int window, c
     o.width = 520;
     o.height = 300;
     return svg_plot({raw, avg}, {}, o);
+}
+
+}  // namespace mograph
+
+namespace mograph {
+
+namespace {
+// The moving average over `window` episodes once the window is full (or over all of a shorter
+// curve), one point per `stride` episodes (and the last).
+SvgSeries moving_average(const std::vector<double>& returns, int window, size_t stride) {
+    SvgSeries avg;
+    double sum = 0;
+    window = std::max(1, window);
+    const size_t first = std::min(returns.size(), size_t(window)) - (returns.empty() ? 0 : 1);
+    for (size_t i = 0; i < returns.size(); ++i) {
+        sum += returns[i];
+        if (i >= size_t(window)) sum -= returns[i - window];
+        if (i >= first && ((i - first) % stride == 0 || i + 1 == returns.size())) {
+            avg.x.push_back(double(i + 1));
+            avg.y.push_back(sum / double(std::min<size_t>(i + 1, size_t(window))));
+        }
+    }
+    return avg;
+}
+}  // namespace
+
+std::string learning_curves_svg(const std::vector<std::vector<double>>& returns, int window, const std::string& title) {
+    std::vector<SvgSeries> series;
+    size_t longest = 0;
+    for (const auto& r : returns) longest = std::max(longest, r.size());
+    const size_t stride = std::max<size_t>(1, longest / 250);
+    std::vector<double> mean(longest, 0.0);
+    std::vector<int> count(longest, 0);
+    for (const auto& r : returns) {
+        SvgSeries s = moving_average(r, window, stride);
+        s.color = "#9ecae1";
+        s.width = 0.7;
+        s.opacity = 0.5;
+        series.push_back(s);
+        for (size_t i = 0; i < r.size(); ++i) { mean[i] += r[i]; ++count[i]; }
+    }
+    for (size_t i = 0; i < longest; ++i) mean[i] /= count[i];
+    if (!series.empty()) series.back().label = "each seed (" + std::to_string(returns.size()) + ")";
+    SvgSeries avg = moving_average(mean, window, std::max<size_t>(1, longest / 1000));
+    avg.color = "#08519c";
+    avg.width = 2;
+    avg.label = "mean over seeds, moving average (" + std::to_string(window) + ")";
+    series.push_back(avg);
+    SvgPlotOptions o;
+    o.title = title;
+    o.xlabel = "episode";
+    o.ylabel = "sum of rewards (Eq.4)";
+    o.width = 520;
+    o.height = 300;
+    return svg_plot(series, {}, o);
 }
 
 }  // namespace mograph

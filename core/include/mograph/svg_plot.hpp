@@ -39,8 +39,20 @@ std::string svg_plot(const std::vector<SvgSeries>& series, const std::vector<Svg
 std::string trajectory_svg(const std::vector<Pose>& poses, const std::vector<int>& segment,
                            const std::vector<std::string>& labels, const std::string& title);
 
+// One trajectory of a figure that overlays several (one per seed).
+struct TrajectoryLine {
+    std::vector<Pose> poses;
+    std::vector<int> segment;      // as trajectory_svg's
+};
+// The first line as trajectory_svg draws it (same bytes when it is the only one), the others
+// faint and thin underneath it, at most ~400 points each.
+std::string trajectories_svg(const std::vector<TrajectoryLine>& lines, const std::vector<std::string>& labels,
+                             const std::string& title);
+
 // Per-episode returns (faint) and their moving average over `window` episodes.
 std::string learning_curve_svg(const std::vector<double>& returns, int window, const std::string& title);
+// Several seeds: each seed's moving average faint, the moving average of their mean bold.
+std::string learning_curves_svg(const std::vector<std::vector<double>>& returns, int window, const std::string& title);
 
 // Escape &, <, >, " for SVG/HTML text.
 std::string xml_escape(const std::string& s);
