@@ -161,6 +161,17 @@ nlohmann::json all_starts_metrics(const ConfigSetup& c, const Policy& policy, co
     return greedy;
 }
 
+// Each trained direction alone, max_steps greedy steps from the start state: what a fixed-start
+// training episode does without exploration (the horizon replay chains the directions instead).
+nlohmann::json from_start_metrics(const ConfigSetup& c, const Policy& policy, const RolloutOptions& eval) {
+    nlohmann::json out = nlohmann::json::array();
+    for (double a : c.training.directions()) {
+        Schedule one = parse_replay_schedule(std::to_string(c.opt->q.max_steps) + ":" + direction_label(a));
+        out.push_back({{"direction", direction_label(a)}, {"mean_reward", mean_reward(rollout(*c.env, policy, one, eval))}});
+    }
+    return out;
+}
+
 // The flat numbers aggregated over seeds (keys sort, so the tables come out in a fixed order).
 nlohmann::json headline_of(const nlohmann::json& m) {
     nlohmann::json h = nlohmann::json::object();
@@ -186,6 +197,7 @@ nlohmann::json headline_of(const nlohmann::json& m) {
             if (v.is_number()) h["heading_" + k] = v;
     }
     for (const auto& d : m["greedy_episodes_all_starts"]) h["all_starts_reward_" + d["direction"].get<std::string>()] = d["mean_reward"];
+    for (const auto& d : m["greedy_episodes_from_start"]) h["from_start_reward_" + d["direction"].get<std::string>()] = d["mean_reward"];
     if (m.contains("value_iteration")) h["vi_gap"] = m["value_iteration"]["gap"];
     return h;
 }
@@ -254,6 +266,7 @@ SeedOutcome run_seed(const ConfigSetup& c, uint64_t seed, const Progress& progre
     if (c.experiment != "exp1") m["square"] = square_metrics(rollout(*c.env, policy, c.square, ro), c.square);
     if (c.experiment == "exp1") m["heading"] = heading_metrics(c, policy, ro);
     m["greedy_episodes_all_starts"] = all_starts_metrics(c, policy, ro);
+    m["greedy_episodes_from_start"] = from_start_metrics(c, policy, ro);
     if (c.vi) {
         const int steps = c.opt->q.max_steps;
         const double q_model = model_mean_reward(*c.env, policy.q, steps), vi_model = model_mean_reward(*c.env, c.vi->q, steps);

@@ -1,4 +1,6 @@
 // The verdicts over seeds (start protocol, exp 2-1 against 2-2, heading) and the README's table.
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 
@@ -219,11 +221,24 @@ std::string verdict_lines(const nlohmann::json& s) {
     const auto& v = s["verdicts"];
     std::string out;
     if (v["protocol"].is_object()) out += "* **Start protocol, " + label + ".** " + v["protocol"].value("text", "") + "\n";
+    // Grouped: verdict -> "mode start ratios", in order of first appearance.
+    std::vector<std::pair<std::string, std::vector<std::pair<std::string, std::string>>>> groups;
+    for (const auto& x : v["square"]) {
+        const std::string verdict = x.value("verdict", ""), who = x.value("mode", "") + " mode with " + x.value("start", "") + " starts";
+        auto g = std::find_if(groups.begin(), groups.end(), [&](const auto& p) { return p.first == verdict; });
+        if (g == groups.end()) g = groups.insert(groups.end(), {verdict, {}});
+        auto w = std::find_if(g->second.begin(), g->second.end(), [&](const auto& p) { return p.first == who; });
+        if (w == g->second.end()) w = g->second.insert(g->second.end(), {who, ""});
+        w->second += (w->second.empty() ? "" : "/") + pct(x.value("ratio", 0.0));
+    }
     std::string sq;
-    for (const auto& x : v["square"])
-        sq += std::string(sq.empty() ? "" : "; ") + x.value("mode", "") + " " + pct(x.value("ratio", 0.0)) + " % " +
-              x.value("start", "") + ": " + x.value("verdict", "") + (x.value("identical", false) ? "" : " (" + diff_cell(x) + ")");
-    if (!sq.empty()) out += "* **2-1 against 2-2, " + label + "** (closure of the square at the horizon, 2-1 − 2-2): " + sq + ".\n";
+    for (const auto& [verdict, whos] : groups) {
+        std::string list;
+        for (const auto& [who, ratios] : whos) list += (list.empty() ? "" : "; ") + who + " (" + ratios + " %)";
+        sq += std::string(sq.empty() ? "" : ". ") + char(std::toupper(verdict[0])) + verdict.substr(1) + ": " + list;
+    }
+    if (!sq.empty())
+        out += "* **2-1 against 2-2, " + label + " (the square's end/path at the horizon, 2-1 − 2-2, in the table).** " + sq + ".\n";
     std::string hd;
     for (const auto& x : v["heading"]) {
         if (x.value("mode", "") != "relative") continue;
