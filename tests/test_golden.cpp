@@ -137,22 +137,24 @@ TEST(Golden, Subject16QTables) {
     golden::expect_matches_golden("q_cmu16", q_tables_golden(subject16_graph()));
 }
 
-// `mograph experiment paper` on the walker, shortened: one ratio (20 %), 1000 episodes, every
-// experiment in both modes. Everything but the timings: the summary table, each run's metrics,
-// and each figure's bytes.
+// `mograph experiment paper` on the walker, shortened: one ratio (20 %), 1000 episodes, one seed,
+// random starts, every experiment in both modes. Everything but the timings: the summary table,
+// each configuration's metrics, and each figure's bytes.
 TEST(Golden, WalkerExperimentTable) {
     ExperimentOptions opt;
     opt.ratios = {0.20};
     opt.episodes = 1000;
+    opt.seeds = 1;
+    opt.starts = {StartSpec{}};
     ExperimentReport rep = run_paper_experiments({make_walker()}, opt);
     json runs = json::object();
-    for (const auto& r : rep.runs)
-        runs[r.id] = {{"metrics", golden::with_long_arrays_hashed(golden::without_varying_fields(r.metrics))},
-                      {"q_hash", r.q_hash},
-                      {"svg_first", golden::bytes_digest(r.svg_first)},
-                      {"svg_last", golden::bytes_digest(r.svg_last)},
-                      {"svg_curve", golden::bytes_digest(r.svg_curve)},
-                      {"svg_replay", golden::bytes_digest(r.svg_replay)}};
+    for (const auto& c : rep.configs)
+        runs[c.id] = {{"metrics", golden::with_long_arrays_hashed(golden::without_varying_fields(c.metrics))},
+                      {"svg_first", golden::bytes_digest(c.svg_first)},
+                      {"svg_last", golden::bytes_digest(c.svg_last)},
+                      {"svg_curve", golden::bytes_digest(c.svg_curve)},
+                      {"svg_replay", golden::bytes_digest(c.svg_replay)},
+                      {"svg_horizon", golden::bytes_digest(c.svg_horizon)}};
     json files = json::array();
     for (const auto& f : rep.files()) files.push_back(f.first);
     golden::expect_matches_golden("experiment_walker",
