@@ -87,7 +87,7 @@ std::string rollout_policy(const MotionGraph& g, const std::string& policy_bytes
     if (replay.segments[0].unit == SegmentUnit::Seconds && replay.total() > 3600)
         throw InputError("a rollout is limited to 3600 seconds");
     Environment env(g, training_spec_from_json(stored.at("request")).env);  // the one it was trained in
-    RolloutOptions ro;
+    RolloutOptions ro = replay_options(env, policy);
     ro.seed = seed;
     ro.max_steps = 100000;
     RolloutResult r = rollout(env, policy, replay, ro);

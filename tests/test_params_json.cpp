@@ -137,8 +137,9 @@ TEST(ParamsJson, TrainingSpecErrorsAndOldSpellings) {
         {R"({"episodes": 100000000, "max_steps": 1000})", "episodes x max_steps is too large"},
         {R"({"mu": 0.1, "learning_rate": 0.1})", "give mu or its old name learning_rate, not both"},
         {R"({"params": {"mu": 0.1}, "mu": 0.2})", "give mu at the top level or in params, not both"},
-        {R"({"start": "fixed:3"})", "'start' is reserved"},
-        {R"({"seeds": 5})", "'seeds' is reserved"},
+        {R"({"start": "sideways"})", "sideways"},
+        {R"({"start": "fixed:-2"})", "fixed:-2"},
+        {R"({"seeds": 5})", "unknown field seeds"},
         {R"({"unknown": 1})", "unknown field unknown (expected "},
     };
     for (const auto& [text, want] : cases)
@@ -151,6 +152,22 @@ TEST(ParamsJson, TrainingSpecErrorsAndOldSpellings) {
     ASSERT_EQ(d.size(), 2u);
     EXPECT_EQ(d[1], "'learning_rate' is now 'mu'");
     EXPECT_EQ(training_spec_json(old), training_spec_json(training_spec_from_json({{"mode", "relative"}, {"bins", 8}, {"mu", 0.5}})));
+}
+
+// The start protocol (q_learning.hpp): read into QParams::start, written only when fixed, so a
+// random-start request keeps the JSON (and the server's content id) it had before.
+TEST(ParamsJson, TrainingSpecStart) {
+    const TrainingSpec fixed = training_spec_from_json({{"start", "fixed:3"}});
+    EXPECT_TRUE(fixed.q.start.fixed());
+    EXPECT_EQ(fixed.q.start.node, 3);
+    EXPECT_EQ(training_spec_json(fixed)["start"], "fixed:3");
+    EXPECT_EQ(training_spec_json(training_spec_from_json(training_spec_json(fixed))), training_spec_json(fixed));
+    EXPECT_TRUE(training_spec_from_json({{"start", "fixed"}}).q.start.fixed());
+    EXPECT_EQ(training_spec_from_json({{"start", "fixed"}}).q.start.node, -1);
+    const TrainingSpec random = training_spec_from_json({{"start", "random"}});
+    EXPECT_FALSE(random.q.start.fixed());
+    EXPECT_FALSE(training_spec_json(random).contains("start"));
+    EXPECT_EQ(training_spec_json(random), training_spec_json(training_spec_from_json(json::object())));
 }
 
 // The summary of a hand-made graph: counts computed by hand from its nodes and edges.

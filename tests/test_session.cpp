@@ -2,6 +2,8 @@
 // code runs in WASM, see tests/js/wasm.test.mjs).
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "mograph/error.hpp"
 #include "mograph/session.hpp"
 #include "mograph/synthetic.hpp"
@@ -71,4 +73,23 @@ TEST(Session, OldParameterNamesStillWorkWithADeprecationLine) {
     EXPECT_EQ(s.q_hash(), h_now);
     ASSERT_EQ(t_nested["deprecated"].size(), 1u);
     EXPECT_NE(t_nested["deprecated"][0].get<std::string>().find("'params' is gone"), std::string::npos);
+}
+
+// A policy trained from the fixed start (q_learning.hpp's start protocol) replays from there: the
+// first trajectory point is the origin, where fixed-start episodes begin; a random-start policy
+// replays from node 0's own pose in its clip, which is not the origin on the walker.
+TEST(Session, FixedStartPoliciesReplayFromTheOrigin) {
+    Session s;
+    s.load_walker();
+    s.build_graph({{"ratio", 0.2}});
+    s.start_training({{"schedule", "exp1"}, {"episodes", 200}, {"start", "fixed"}});
+    s.train_chunk(200);
+    Session::Replay fixed = s.rollout("10:+x");
+    ASSERT_GE(fixed.trajectory.size(), 3u);
+    EXPECT_NEAR(fixed.trajectory[0], 0.0, 1e-9);
+    EXPECT_NEAR(fixed.trajectory[2], 0.0, 1e-9);
+    s.start_training({{"schedule", "exp1"}, {"episodes", 200}});
+    s.train_chunk(200);
+    Session::Replay random = s.rollout("10:+x");
+    EXPECT_GT(std::hypot(random.trajectory[0], random.trajectory[2]), 0.1);
 }

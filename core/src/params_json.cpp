@@ -202,9 +202,6 @@ GraphRequest graph_request_from_json(const json& params, Deprecations* deprecate
 
 TrainingSpec training_spec_from_json(const json& spec, Deprecations* deprecated) {
     const json flat = flattened_spec(spec, deprecated);
-    for (const char* reserved : {"start", "seeds"})
-        if (flat.is_object() && flat.contains(reserved))
-            throw InputError(std::string("'") + reserved + "' is reserved for the start-state options, which this build does not read yet");
     Fields f(flat, "", deprecated);
     f.renamed("learning_rate", "mu");
     TrainingSpec t;
@@ -219,6 +216,7 @@ TrainingSpec training_spec_from_json(const json& spec, Deprecations* deprecated)
     t.q.gamma = f.number("gamma", t.q.gamma);
     t.q.epsilon = f.number("epsilon", t.q.epsilon);
     t.q.gamma_per_second = f.flag("gamma_per_second", t.q.gamma_per_second);
+    t.q.start = parse_start(f.text("start", "random"));
     f.no_others();
     check_range(episodes >= 0 && episodes <= limits().max_episodes,
                 "episodes must be in [0, " + std::to_string(limits().max_episodes) + "] (0 = the schedule's own)");
@@ -252,6 +250,7 @@ json training_spec_json(const TrainingSpec& t) {
               {"gamma_per_second", t.q.gamma_per_second}};
     if (t.env.mode == StateMode::Relative) j["bins"] = t.env.bins;  // paper mode has no bins
     if (!t.env.reward_joint.empty()) j["reward_joint"] = t.env.reward_joint;
+    if (t.q.start.fixed()) j["start"] = start_text(t.q.start);  // random starts: as before, same ids
     return j;
 }
 

@@ -74,6 +74,17 @@ int greedy_choice(const Environment& env, const Policy& pol, const RolloutOption
 
 }  // namespace
 
+RolloutOptions replay_options(const Environment& env, const Policy& p) {
+    RolloutOptions opt;
+    const StartSpec spec = parse_start(p.start);
+    if (spec.fixed()) {
+        const StartState st = env.fixed_start(spec);
+        opt.start_node = st.node;
+        opt.start = st.pose;
+    }
+    return opt;
+}
+
 RolloutResult rollout(const Environment& env, const Policy& pol, const Schedule& replay, const RolloutOptions& opt) {
     check_rollout(env, pol, replay, opt);
     const MotionGraph& g = env.graph();
@@ -168,7 +179,7 @@ double mean_reward(const RolloutResult& r) {
     return r.rewards.empty() ? 0.0 : s / double(r.rewards.size());
 }
 
-Motion rollout_motion(const Environment& env, const RolloutResult& r, int start_node) {
+Motion rollout_motion(const Environment& env, const RolloutResult& r, int start_node, SynthesisTrace* trace) {
     const MotionGraph& g = env.graph();
     if (g.clips.empty()) throw InputError("the graph has no clips, so there is no motion to synthesize");
     if (r.edges.empty()) throw InputError("the rollout has no steps");
@@ -180,7 +191,7 @@ Motion rollout_motion(const Environment& env, const RolloutResult& r, int start_
     double cs = det::cos(t.theta), sn = det::sin(t.theta);
     t.x0 = p.x - (c.x * cs + c.z * sn);
     t.z0 = p.z - (-c.x * sn + c.z * cs);
-    return synthesize(g, r.edges, t);
+    return synthesize(g, r.edges, t, trace);
 }
 
 std::vector<Pose> dense_path(const Environment& env, const Pose& start, const std::vector<int>& edges,

@@ -285,12 +285,12 @@ Session::Replay Session::rollout(const std::string& replay_schedule, uint64_t se
     const MotionGraph& g = impl_->need_graph();
     if (!impl_->policy || !impl_->env) throw InputError("no policy yet: train first (or run value iteration)");
     Schedule replay = parse_replay_schedule(replay_schedule);
-    RolloutOptions opt;
+    RolloutOptions opt = replay_options(*impl_->env, *impl_->policy);
     opt.seed = seed;
     mograph::RolloutResult r = mograph::rollout(*impl_->env, *impl_->policy, replay, opt);
     if (r.edges.empty()) throw InputError("the replay schedule played no edge");
     SynthesisTrace trace;
-    Motion m = synthesize(g, r.edges, PlanarTransform{}, &trace);
+    Motion m = rollout_motion(*impl_->env, r, opt.start_node, &trace);
     m.name = "rollout";
     Replay out;
     fill_replay(out, m, r.edges, trace.edge_first_frame, r.target);
@@ -311,8 +311,8 @@ Session::Replay Session::steer_step(double target_angle) {
     if (!std::isfinite(target_angle)) throw InputError("steering angle is not a number");
     Impl& I = *impl_;
     const Pose pose = I.steer_pose();
-    const int ctx = I.steer_env->bin_of(relative_angle(target_angle, pose.yaw));
-    const int e = I.steer_policy->greedy_edge(g, I.steer_node, ctx);
+    // By the exact angle, as relative replays steer (policy.hpp steer_edge), not its bin's centre.
+    const int e = steer_edge(*I.steer_env, *I.steer_policy, I.steer_node, relative_angle(target_angle, pose.yaw));
     if (e < 0) throw InputError("node " + std::to_string(I.steer_node) + " has no way out");
     const Motion part = next_edge_motion(g, I.steer_last_edge, e, I.steer_T);
     I.steer_last_edge = e;

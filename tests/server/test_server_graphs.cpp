@@ -261,7 +261,7 @@ TEST_F(ServerGraphs, BadPolicyRequestsAre400) {
     for (const char* body : {"{", R"({"schedule": 5})", R"({"schedule": "10:+q"})", R"({"mode": "sideways"})",
                              R"({"params": {"gamma": 1.5}})", R"({"params": {"gamma": "x"}})", R"({"seed": -1})",
                              R"({"params": {"episodes": 0.5}})", R"({"episodes": 0.5})", R"({"unknown": 1})",
-                             R"({"mu": 0.1, "learning_rate": 0.1})", R"({"start": "fixed:0"})"}) {
+                             R"({"mu": 0.1, "learning_rate": 0.1})", R"({"start": "now"})"}) {
         auto r = c.Post(path.c_str(), body, "application/json");
         ASSERT_TRUE(r);
         EXPECT_EQ(r->status, 400) << body << " -> " << r->body;

@@ -11,6 +11,7 @@
 #include "mograph/environment.hpp"
 #include "mograph/policy.hpp"
 #include "mograph/schedule.hpp"
+#include "mograph/synthesis.hpp"
 
 namespace mograph {
 
@@ -49,6 +50,11 @@ struct RolloutResult {
 // Throws InputError: the policy does not fit the graph or the environment's mode/bins, a paper
 // policy asked for a direction it was not trained on, a start node outside the graph, a dead-end
 // node on the way (naming it), or a replay that does not end within max_steps.
+// Where a replay of `p` starts when nobody says otherwise (the page, the server): at the fixed
+// start state when p was trained from fixed starts (Policy::start, Environment::fixed_start),
+// else at node 0's own pose in its clip. The session and the server both replay from here.
+RolloutOptions replay_options(const Environment& env, const Policy& p);
+
 RolloutResult rollout(const Environment& env, const Policy& policy, const Schedule& replay,
                       const RolloutOptions& opt = {});
 
@@ -72,8 +78,10 @@ double mean_reward(const RolloutResult& r);
 double angle_difference(double a, double b);
 
 // The synthesized world motion of a rollout (synthesize(), synthesis.hpp), placed so that its
-// start pose is the rollout's poses[0]. Throws InputError when the graph has no clips.
-Motion rollout_motion(const Environment& env, const RolloutResult& r, int start_node);
+// start pose is the rollout's poses[0]. Throws InputError when the graph has no clips. `trace`
+// (optional) gets synthesize()'s trace, e.g. where each edge starts in the output.
+Motion rollout_motion(const Environment& env, const RolloutResult& r, int start_node,
+                      SynthesisTrace* trace = nullptr);
 
 // The root frame by frame along an edge path that starts at `start` (for figures: edges drawn as
 // the curves they walk, not as chords). step_of_point (optional) gets, per returned pose, the
