@@ -74,6 +74,7 @@ test('server mode: build the walker graph and train exp 1 on the server, replay 
   assert.ok(s.server.available, 'GET /api/health answered, the switch is enabled');
   assert.equal(await page.isDisabled('#compute-server'), false);
   const health0 = await getJson('/api/health');
+  const page0 = s;
 
   await page.check('#compute-server');
   assert.ok(await page.isVisible('#server-dataset'), 'the dataset select shows in server mode');
@@ -84,11 +85,37 @@ test('server mode: build the walker graph and train exp 1 on the server, replay 
   assert.equal(s.errors, 0, `error: ${s.lastError}`);
   const summary = await getJson(`/api/graphs/${s.server.graphId}`);
   assert.equal(s.graph.source, 'server');
-  assert.equal(s.graph.nodes, summary.node_count, 'the loaded graph has the server summary\'s nodes');
-  assert.equal(s.graph.edges, summary.edge_count);
+  assert.equal(s.graph.node_count, summary.node_count, 'the page shows the server summary\'s counts');
+  assert.equal(s.graph.edge_count, summary.edge_count);
+  assert.deepEqual(s.server.summary, { node_count: summary.node_count, edge_count: summary.edge_count, transition_count: summary.transition_count });
   assert.ok(summary.node_count > 10, `node_count ${summary.node_count}`);
   const health1 = await getJson('/api/health');
   assert.equal(health1.graph_builds, health0.graph_builds + 1, 'the graph was built on the server');
+  // One grid pass on the server for that build, none in the page: it shows the server's picture.
+  assert.equal(health1.grid_passes, health0.grid_passes + 1, 'one grid pass on the server');
+  assert.equal(s.gridPasses, page0.gridPasses, 'no grid pass in the browser for a server graph');
+  console.log(`# server grid_passes ${health0.grid_passes} -> ${health1.grid_passes}; page appStatus.gridPasses ${page0.gridPasses} -> ${s.gridPasses}`);
+  const png = Buffer.from(await (await fetch(`${base}/api/graphs/${s.server.graphId}/grid.png`)).arrayBuffer());
+  const shown = await page.evaluate(() => ({ w: document.getElementById('grid-canvas').width, h: document.getElementById('grid-canvas').height }));
+  assert.deepEqual(shown, { w: png.readUInt32BE(16), h: png.readUInt32BE(20) }, 'the grid canvas holds the server\'s grid.png');
+  assert.match(await page.textContent('#grid-note'), new RegExp(`^${summary.grid.local_minima} local minima`));
+  // Hovering reads the server's per-pixel distances (grid.f32): the tooltip shows that value.
+  const f32 = new Float32Array(await (await fetch(`${base}/api/graphs/${s.server.graphId}/grid.f32`)).arrayBuffer());
+  assert.equal(f32.length, summary.grid.width * summary.grid.height);
+  const box = await page.locator('#grid-canvas').boundingBox();
+  const [px, py] = [Math.floor(0.3 * summary.grid.width), Math.floor(0.6 * summary.grid.height)];
+  await page.mouse.move(box.x + ((px + 0.5) / summary.grid.width) * box.width, box.y + ((py + 0.5) / summary.grid.height) * box.height);
+  await page.locator('.tooltip').waitFor({ state: 'visible', timeout: 5000 });
+  // The mouse lands on whole CSS pixels, so read back which grid pixel it named: row frame =
+  // y * block, column frame = x * block + window - 1 (one clip).
+  const tip = await page.textContent('.tooltip');
+  const m = tip.match(/frame (\d+) → frame (\d+) · min D = (\d+\.\d{3})/);
+  assert.ok(m, `tooltip "${tip}"`);
+  const { block, window_frames: k, width } = summary.grid;
+  const [y, x] = [Number(m[1]) / block, (Number(m[2]) - k + 1) / block];
+  assert.ok(Math.abs(y - py) <= 1 && Math.abs(x - px) <= 1, `tooltip "${tip}" for pixel (${px}, ${py})`);
+  assert.equal(m[3], f32[y * width + x].toFixed(3), `tooltip "${tip}": the server's distance at pixel (${x}, ${y})`);
+  await page.mouse.move(0, 0);
 
   await page.click('[data-preset="exp1"]');
   await page.fill('#train-rows tr:first-child input[type=number]', '2000');

@@ -10,39 +10,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mograph/grid_image.hpp"
 #include "mograph/motion.hpp"
 #include "mograph/motion_io.hpp"
 #include "mograph/progress.hpp"
+#include "mograph/viewer_frames.hpp"
 
 namespace mograph {
-
-// World joint positions of a motion, ready to draw: what the 3D view plays.
-struct ViewerFrames {
-    int joints = 0;
-    int frames = 0;
-    double fps = 30.0;
-    bool markers = false;            // C3D markers: draw points, not bones
-    std::vector<int> parents;        // joints; -1 for the root
-    std::vector<std::string> names;  // joints
-    std::vector<float> xyz;          // frames x joints x 3, metres, Y up
-};
-
-ViewerFrames viewer_frames(const Motion& m);
-
-// Binary layout of ViewerFrames (all little-endian, no padding), also the body of the server's
-// GET /api/graphs/{id}/motion:
-//   offset 0   char[4]  magic "MGVF"
-//   offset 4   uint32   version (1)
-//   offset 8   uint32   J, joints
-//   offset 12  uint32   F, frames
-//   offset 16  float32  fps
-//   offset 20  uint32   flags: bit 0 = markers (joints are C3D markers: draw points, not bones)
-//   offset 24  int32[J] parent of each joint (-1 = root)
-//   then       float32[F * J * 3] world positions, frame-major: frame f, joint j, x y z (metres, Y up)
-//   then       for each joint: uint8 name length n (names cut at 255 bytes), n bytes UTF-8
-std::string encode_viewer_frames(const Motion& m);
-std::string encode_viewer_frames(const ViewerFrames& v);
-ViewerFrames decode_viewer_frames(const std::string& bytes);  // throws ParseError on bad bytes
 
 class Session {
 public:
@@ -63,56 +37,45 @@ public:
     ViewerFrames motion_frames(int i) const;
 
     // ---- graph -----------------------------------------------------------------------------
-    // params: {fps, window, ratio, threshold, blend} (seconds; any may be missing = default).
-    // Returns graph_summary(): {nodes, edges, transitions, clips, frames, seconds, ...}.
-    nlohmann::json build_graph(const nlohmann::json& params, const Progress& progress = {});
+    // params: graph params in the dialect of params_json.hpp ({fps, window_seconds, ...}, any
+    // may be missing = default). Paints the grid picture (grid_image) from the build's own grid
+    // pass when grid_size > 0 (its largest side). Returns graph_summary(), plus "deprecated":
+    // [...] when old parameter names were used.
+    nlohmann::json build_graph(const nlohmann::json& params, const Progress& progress = {}, int grid_size = 512);
     bool has_graph() const;
+    // params_json.hpp's graph_summary_json (nodes and edges included, for the graph view), with
+    // the build's report and grid picture fields when the graph was built here.
     nlohmann::json graph_summary() const;
-    // Nodes and edges for a graph view: {nodes:[{id, clip, frame}], edges:[{id, from, to, kind,
-    // frames, distance}]} (every node and edge kept after the SCC prune).
-    nlohmann::json graph_view_json() const;
     std::string graph_json() const;  // the full graph (graph_io's graph_to_json)
     // Use a graph built elsewhere (the CLI's `graph build -o`, the server): JSON or binary bytes.
     // The motions become the graph's clips. Returns graph_summary().
     nlohmann::json load_graph(const std::string& bytes, const std::string& name = "<graph>");
-
     // The distance-grid picture (the seed's Fig.1: grey distances, local minima green, selected
-    // transitions red) of the current graph's clips and parameters, at most max_size pixels a
-    // side, with the mapping from pixels to frame pairs and distances for hovering.
-    struct GridPicture {
-        std::string png;
-        int width = 0, height = 0;
-        int block = 1;                   // grid entries per pixel along each axis
-        int window = 0;                  // frames per window
-        double grey_scale = 0;           // distance drawn white
-        int local_minima = 0, selected = 0;
-        // Per pixel: the distance (exact at marked minima, else read back from the grey level:
-        // the block's minimum, quantised) and whether it is exact.
-        std::vector<float> distance;
-        std::vector<uint8_t> exact;
-        // Pixel row y: clip row_clip[y], window start frame row_frame[y]; column x: clip
-        // col_clip[x], window end frame col_frame[x] (frames at the graph's fps).
-        std::vector<int> row_clip, row_frame, col_clip, col_frame;
-        std::vector<std::string> clip_names;
-    };
-    GridPicture grid_image(int max_size, const Progress& progress = {});
+    // transitions red) that the last build_graph painted, with per-pixel block minima for
+    // hovering. A graph from load_graph has none (whoever built it, e.g. the server, serves its
+    // picture): InputError.
+    const GridImage& grid_image() const;
 
     // ---- learning --------------------------------------------------------------------------
-    // spec: {schedule: "exp1" | "2500:+x,2500:+z" ..., mode: "paper" | "relative", seed,
-    // episodes (0 = from the schedule), max_steps, epsilon, learning_rate, gamma, bins}.
-    // Starts a fresh learner; train_chunk continues it. Returns {episodes: total}.
+    // spec: a training spec in the dialect of params_json.hpp ({schedule, episodes, mode, seed,
+    // max_steps, mu, gamma, epsilon, gamma_per_second, bins, reward_joint}). Starts a fresh
+    // learner; train_chunk continues it. Returns {episodes (total), schedule, mode, contexts},
+    // plus "deprecated": [...] when old names were used.
     nlohmann::json start_training(const nlohmann::json& spec);
-    // Runs up to n more episodes. Returns {done, total, finished, returns: [...] per episode run
-    // in this chunk}.
+    // Runs up to n more episodes. Returns {done, total, finished, steps, returns: [...] per
+    // episode run in this chunk}.
     nlohmann::json train_chunk(int n);
     std::string q_hash() const;  // hex FNV-1a of the Q-table; "" when not trained
-    // Use a policy trained elsewhere (the server's GET /api/policies/{id}, or its "policy" field:
-    // policy_to_json). It must fit the current graph (graph_shape). Returns {hash, mode,
-    // contexts, episodes, schedule}; replays then run on it as on a policy trained here.
+    // Use a policy trained elsewhere: the server's GET /api/policies/{id} (its "request" gives
+    // the reward joint), or a bare policy_to_json. It must fit the current graph (graph_shape).
+    // Returns {q_hash, mode, contexts, episodes, schedule}; replays then run on it as on a
+    // policy trained here.
     nlohmann::json load_policy(const nlohmann::json& policy);
-    // Exact optimum for relative mode: {iterations, max_delta}; the policy switches to it.
+    // Exact optimum for relative mode; the policy switches to it. Returns {iterations, residual,
+    // converged, mean_reward, q_hash}.
     nlohmann::json value_iteration();
 
+    // ---- replay and steering ---------------------------------------------------------------
     // Rollout of the greedy policy under a replay schedule ("50:+x,50:+z"). The result is kept
     // for export_bvh(). Returns frames to draw plus per-frame data.
     struct Replay {
