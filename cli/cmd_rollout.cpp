@@ -2,6 +2,7 @@
 #include <cstdio>
 
 #include "commands.hpp"
+#include "replay.hpp"
 #include "mograph/bvh.hpp"
 #include "mograph/error.hpp"
 #include "mograph/file_io.hpp"
@@ -14,31 +15,17 @@ MotionGraph load_graph_argument(const std::string& arg, ProgressBar* bar);  // c
 
 namespace {
 
-struct RolloutArgs {
-    std::string graph, policy, schedule, out, start, steering = "exact";
-    double course = 3.0;
-    int start_node = 0;
-    double epsilon = 0;
-    uint64_t seed = 1;
-    std::string reward_joint;
-};
-
 bool ends_with(const std::string& s, const std::string& suf) {
     return s.size() >= suf.size() && s.compare(s.size() - suf.size(), suf.size(), suf) == 0;
 }
-
-struct Played {
-    MotionGraph graph;
-    RolloutResult result;
-    Schedule replay;
-    int start_node = 0;
-};
 
 Steering parse_steering(const std::string& s) {
     if (s == "exact") return Steering::ExactAngle;
     if (s == "bins") return Steering::Bins;
     throw InputError("unknown steering '" + s + "': use exact or bins");
 }
+
+}  // namespace
 
 Played play(const RolloutArgs& a) {
     Played p;
@@ -75,6 +62,10 @@ void add_common(CLI::App* cmd, std::shared_ptr<RolloutArgs> a) {
     cmd->add_option("graph", a->graph, "graph file, or 'walker'")->required();
     cmd->add_option("policy", a->policy, "policy JSON from mograph train")->required();
     cmd->add_option("--schedule", a->schedule, "replay schedule by steps (10:+x,10:+z) or seconds (5s:+x,5s:+z)")->required();
+    add_replay_options(cmd, a);
+}
+
+void add_replay_options(CLI::App* cmd, std::shared_ptr<RolloutArgs> a) {
     cmd->add_option("--start-node", a->start_node, "node to start from, at its own pose in its clip (0)");
     cmd->add_option("--start", a->start, "fixed[:NODE]: start where fixed-start training episodes start (at the origin)");
     cmd->add_option("--steering", a->steering, "relative mode: exact (the exact angle, default) or bins (the bin's table row)");
@@ -83,6 +74,8 @@ void add_common(CLI::App* cmd, std::shared_ptr<RolloutArgs> a) {
     cmd->add_option("--seed", a->seed, "seed for --epsilon");
     cmd->add_option("--reward-joint", a->reward_joint, "joint whose displacement Eq.4 scores (default the root)");
 }
+
+namespace {
 
 void setup_rollout(CLI::App& app) {
     auto a = std::make_shared<RolloutArgs>();

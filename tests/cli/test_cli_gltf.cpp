@@ -74,7 +74,7 @@ TEST(CliGltf, PolicyReplayExportHasTheFramesOfExportBvh) {
     ASSERT_EQ(code, 0) << out;
     out = cli("train " + dir + "g.json --preset exp1 --mode relative --episodes 500 --seed 1 -o " + dir + "p.json", &code);
     ASSERT_EQ(code, 0) << out;
-    std::string replay = dir + "g.json " + dir + "p.json --schedule 4s:+x,4s:+z ";
+    std::string replay = dir + "g.json " + dir + "p.json --schedule 4s:+x,4s:+z --steering bins --course 0 ";
     out = cli("export-gltf " + replay + "-o " + dir + "r.glb --positions " + dir + "r.json", &code);
     ASSERT_EQ(code, 0) << out;
     out = cli("export-bvh " + replay + "-o " + dir + "r.bvh", &code);
