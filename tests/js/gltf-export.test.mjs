@@ -7,7 +7,7 @@ import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import * as THREE from 'three';
 import { cli, scratch, run, loadGltf, maxError } from './gltf-common.mjs';
-import { motionFromClip, gltfNodeNames } from './gltf-motion.mjs';
+import { motionFromClip, gltfNodeNames } from '../../web/anim-motion.js';
 
 test('export-gltf: GLTFLoader gives mograph\'s joint positions on every frame', async (t) => {
   const bin = cli(t);

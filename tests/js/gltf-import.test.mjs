@@ -1,5 +1,5 @@
 // The page's way of importing glTF/FBX (three.js's GLTFLoader and FBXLoader, sampled into
-// mograph's Motion layout by gltf-motion.mjs) against the native import (tinygltf / assimp) on the
+// mograph's Motion layout by web/anim-motion.js) against the native import (tinygltf / assimp) on the
 // Blender-made test files: same clips, frames, rate and joints, joint positions within 1e-4 m.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
@@ -7,7 +7,7 @@ import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import * as THREE from 'three';
 import { cli, manifest, animationsDir, loadGltf, loadFbx, nativeClips, maxError } from './gltf-common.mjs';
-import { motionFromClip, forwardKinematics, gltfNodeNames, fbxUnitScaleFactor } from './gltf-motion.mjs';
+import { motionFromClip, forwardKinematics, gltfNodeNames, fbxUnitScaleFactor } from '../../web/anim-motion.js';
 
 const TOL = 1e-4;
 

@@ -1,8 +1,8 @@
 // mograph's Motion layout for glTF/FBX clips loaded by three.js (GLTFLoader, FBXLoader): the same
 // joints, ground root, rest offsets, rotations and frame times as the native import
 // (core/include/mograph/anim_scene.hpp), so the page and the CLI get the same joint positions
-// (within 1e-4 m; gltf-import.test.mjs checks it on the Blender-made files). Written for the page
-// half of issue 15: it imports only 'three', so it can move into web/ as it is.
+// (within 1e-4 m; tests/js/gltf-import.test.mjs checks it on the Blender-made files). The page
+// (anim-import.js) and the node tests import this one module; it imports only 'three'.
 //
 //   const m = motionFromClip(gltf.scene, clip, { names: gltfNodeNames(gltf) });
 //   const m = motionFromClip(fbxGroup, clip, { unitScale: fbxUnitScaleFactor(bytes) / 100 });
@@ -99,15 +99,27 @@ function worldPose(joints, unitScale, pos, rot) {
   });
 }
 
-export function motionFromClip(root, clip, { fps = 0, unitScale = 1, names = null } = {}) {
-  const { keyed, moves, start, end, step } = trackNodes(root, clip);
+// The clip's own key rate (its smallest key step, rounded when within 0.01 of an integer) and the
+// frames it gives at fps (default: that rate): the native import's rule.
+function timing({ start, end, step }, fps = 0) {
+  const keyFps = step < Infinity ? Math.min(1 / step, 1000) : 30;
+  const keyRate = Math.abs(keyFps - Math.round(keyFps)) < 0.01 ? Math.round(keyFps) : keyFps;
+  const rate = fps > 0 ? fps : keyRate;
+  return { keyRate, fps: rate, frames: Math.floor((end - start) * rate + 0.01) + 1 };
+}
+
+// {keyRate, keyFrames}: what the file holds, before sampling at another rate.
+export function clipKeys(root, clip) {
+  const t = timing(trackNodes(root, clip));
+  return { keyRate: t.keyRate, keyFrames: t.frames };
+}
+
+export function motionFromClip(root, clip, { fps: wanted = 0, unitScale = 1, names = null } = {}) {
+  const tracks = trackNodes(root, clip);
+  const { keyed, moves, start } = tracks;
   if (!keyed.size) throw new Error(`clip '${clip.name}' animates no node of the scene`);
   const joints = chooseJoints(root, keyed, moves);
-  if (!(fps > 0)) {
-    fps = step < Infinity ? Math.min(1 / step, 1000) : 30;
-    if (Math.abs(fps - Math.round(fps)) < 0.01) fps = Math.round(fps);
-  }
-  const frames = Math.floor((end - start) * fps + 0.01) + 1;
+  const { fps, frames } = timing(tracks, wanted);
   const J = joints.length;
   const index = new Map(joints.map((o, j) => [o, j]));
   const pos = joints.map(() => new THREE.Vector3()), rot = joints.map(() => new THREE.Quaternion());
