@@ -93,3 +93,42 @@ TEST(Session, FixedStartPoliciesReplayFromTheOrigin) {
     Session::Replay random = s.rollout("10:+x");
     EXPECT_GT(std::hypot(random.trajectory[0], random.trajectory[2]), 0.1);
 }
+
+// Motions from outside the loaders (the page samples glTF/FBX with three.js): checked before the
+// session changes, then they build a graph like loaded files; the replay exports as GLB.
+TEST(Session, LoadMotionsChecksThemAndTheReplayExportsAsGlb) {
+    Session s;
+    s.load_walker();
+    Motion walker = make_walker();
+    Motion bad = walker;
+    bad.skeleton.joints[2].parent = 5;  // a parent after its child
+    EXPECT_THROW(s.load_motions({bad}), InputError);
+    bad = walker;
+    bad.rot(7, 3) = Quat(0.5, 0, 0, 0);  // not a unit quaternion
+    try {
+        s.load_motions({bad});
+        FAIL() << "a non-unit rotation was accepted";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("frame 7"), std::string::npos) << e.what();
+    }
+    bad = walker;
+    bad.rotation.pop_back();
+    EXPECT_THROW(s.load_motions({bad}), InputError);
+    EXPECT_THROW(s.load_motions({}), InputError);
+    EXPECT_EQ(s.motions_json()[0]["name"], "walker");  // the failed loads changed nothing
+    EXPECT_THROW(s.export_glb(), InputError);          // nothing replayed yet
+
+    walker.name = "walker.glb#walk";
+    EXPECT_EQ(s.load_motions({walker})[0]["name"], "walker.glb#walk");
+    s.build_graph({{"ratio", 0.2}});
+    s.start_training({{"schedule", "exp1"}, {"episodes", 200}, {"seed", 2}});
+    s.train_chunk(200);
+    s.rollout("20:+x");
+#ifdef MOGRAPH_HAVE_GLTF
+    const std::string glb = s.export_glb();
+    EXPECT_EQ(glb.substr(0, 4), "glTF");
+    EXPECT_LT(s.export_glb(false).size(), glb.size());  // without the body: smaller
+#else
+    EXPECT_THROW(s.export_glb(), InputError);
+#endif
+}

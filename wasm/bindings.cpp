@@ -74,6 +74,34 @@ public:
             return json_val({{"motions", s_.load_files(files, o)}});
         });
     }
+    // addMotion(layoutJson, rootPosition Float64Array(frames*3), rotation Float64Array(frames*joints*4,
+    // x y z w)) stages a motion the page sampled from a glTF/FBX clip with three.js (anim-motion.js:
+    // {name, format, unit, unitScale, fps, joints: [{name, parent, offset, endSite}]});
+    // loadStagedMotions() makes them the session's motions and clears the stage, also on error.
+    void addMotion(const std::string& layout, val root, val rotation) {
+        staged_motions_.push_back({layout, emscripten::convertJSArrayToNumberVector<double>(root),
+                                   emscripten::convertJSArrayToNumberVector<double>(rotation)});
+    }
+    val loadStagedMotions() {
+        std::vector<StagedMotion> staged;
+        staged.swap(staged_motions_);
+        return guarded([&] {
+            std::vector<mograph::Motion> motions;
+            for (const StagedMotion& sm : staged) motions.push_back(motion_from_layout(sm));
+            return json_val({{"motions", s_.load_motions(std::move(motions))}});
+        });
+    }
+    // checkFile(name, Uint8Array): what the core's own reader (tinygltf for glTF/GLB) makes of a
+    // file, without touching the session: {motions: [{name, frames, fps, joints}]} or {error}
+    // naming the file and field. The page asks it before trusting three.js's loaders.
+    val checkFile(const std::string& name, const std::string& bytes) {
+        return guarded([&] {
+            json a = json::array();
+            for (const mograph::Motion& m : mograph::load_motions_from_bytes({{name, bytes}}))
+                a.push_back({{"name", m.name}, {"frames", m.frames()}, {"fps", m.fps}, {"joints", m.joints()}});
+            return json_val({{"motions", a}});
+        });
+    }
     val motions() { return guarded([&] { return json_val(s_.motions_json()); }); }
     val motionFrames(int i) { return guarded([&] { return frames_val(s_.motion_frames(i)); }); }
 
@@ -121,12 +149,56 @@ public:
         return guarded([&] { return replay_val(s_.rollout(schedule, uint64_t(seed))); });
     }
     val exportBvh() { return guarded([&] { return val(s_.export_bvh()); }); }
+    // The last rollout as a GLB (Uint8Array), written by the CLI's export-gltf writer.
+    val exportGlb(bool body) {
+        return guarded([&] {
+            const std::string glb = s_.export_glb(body);
+            return typed_copy("Uint8Array", std::vector<uint8_t>(glb.begin(), glb.end()));
+        });
+    }
     val steerReset() {
         return guarded([&] { s_.steer_reset(); return val(true); });
     }
     val steerStep(double angle) { return guarded([&] { return replay_val(s_.steer_step(angle)); }); }
 
 private:
+    struct StagedMotion {
+        std::string layout;
+        std::vector<double> root, rotation;
+    };
+    // The page's layout as a Motion; Session::load_motions checks its shape.
+    static mograph::Motion motion_from_layout(const StagedMotion& sm) {
+        const json l = parse(sm.layout);
+        mograph::Motion m;
+        try {
+            m.name = l.at("name").get<std::string>();
+            m.format = l.value("format", "gltf");
+            m.unit = l.value("unit", "m");
+            m.unit_scale = l.value("unitScale", 1.0);
+            m.fps = l.at("fps").get<double>();
+            for (const json& j : l.at("joints")) {
+                mograph::Joint J;
+                J.name = j.at("name").get<std::string>();
+                J.parent = j.at("parent").get<int>();
+                const auto o = j.at("offset").get<std::vector<double>>();
+                if (o.size() != 3) throw mograph::InputError("joint '" + J.name + "': offset is not 3 numbers");
+                J.offset = mograph::Vec3(o[0], o[1], o[2]);
+                J.end_site = j.value("endSite", false);
+                m.skeleton.joints.push_back(std::move(J));
+            }
+        } catch (const json::exception& e) {
+            throw mograph::InputError("motion layout from the page: " + std::string(e.what()));
+        }
+        const size_t J = m.skeleton.joints.size(), F = sm.root.size() / 3;
+        if (sm.root.size() != F * 3 || sm.rotation.size() != F * J * 4)
+            throw mograph::InputError("motion '" + m.name + "': " + std::to_string(sm.root.size()) + " root values and " +
+                                      std::to_string(sm.rotation.size()) + " rotation values do not fit " + std::to_string(J) + " joints");
+        for (size_t f = 0; f < F; ++f) m.root_position.emplace_back(sm.root[3 * f], sm.root[3 * f + 1], sm.root[3 * f + 2]);
+        for (size_t i = 0; i < F * J; ++i)  // Eigen's constructor takes (w, x, y, z)
+            m.rotation.emplace_back(sm.rotation[4 * i + 3], sm.rotation[4 * i], sm.rotation[4 * i + 1], sm.rotation[4 * i + 2]);
+        return m;
+    }
+
     static val replay_val(const mograph::Session::Replay& r) {
         val o = val::object();
         o.set("frames", frames_val(r.frames));
@@ -148,6 +220,7 @@ private:
 
     mograph::Session s_;
     std::vector<mograph::NamedBytes> staged_;
+    std::vector<StagedMotion> staged_motions_;
 };
 
 // Grid passes made by this module (one per buildGraph): the page's appStatus.gridPasses.
@@ -162,6 +235,9 @@ EMSCRIPTEN_BINDINGS(mograph) {
         .function("loadWalker", &JsSession::loadWalker)
         .function("addFile", &JsSession::addFile)
         .function("loadStaged", &JsSession::loadStaged)
+        .function("addMotion", &JsSession::addMotion)
+        .function("loadStagedMotions", &JsSession::loadStagedMotions)
+        .function("checkFile", &JsSession::checkFile)
         .function("motions", &JsSession::motions)
         .function("motionFrames", &JsSession::motionFrames)
         .function("startTraining", &JsSession::startTraining)
@@ -176,6 +252,7 @@ EMSCRIPTEN_BINDINGS(mograph) {
         .function("loadGraph", &JsSession::loadGraph)
         .function("rollout", &JsSession::rollout)
         .function("exportBvh", &JsSession::exportBvh)
+        .function("exportGlb", &JsSession::exportGlb)
         .function("steerReset", &JsSession::steerReset)
         .function("steerStep", &JsSession::steerStep);
 }

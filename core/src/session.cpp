@@ -9,6 +9,7 @@
 #include "mograph/error.hpp"
 #include "mograph/graph_build.hpp"
 #include "mograph/graph_io.hpp"
+#include "mograph/gltf_write.hpp"
 #include "mograph/kinematics.hpp"
 #include "mograph/params_json.hpp"
 #include "mograph/training_spec.hpp"
@@ -141,6 +142,41 @@ nlohmann::json Session::load_files(const std::vector<NamedBytes>& files, const L
     std::vector<Motion> m = load_motions_from_bytes(files, options);  // throws before we change anything
     if (m.empty()) throw InputError("the files hold no motion (an ASF needs its AMC files)");
     impl_->motions = std::move(m);
+    impl_->drop_graph();
+    return motions_json();
+}
+
+namespace {
+
+// A motion from outside the loaders: the shape Motion promises (parents first, one root, sizes
+// that fit, finite numbers, unit quaternions), so the graph build can trust it.
+void check_motion(const Motion& m) {
+    const std::string who = "motion '" + m.name + "': ";
+    if (m.joints() == 0 || m.frames() == 0) throw InputError(who + "no joints or no frames");
+    if (!(m.fps > 0 && m.fps <= 1000)) throw InputError(who + "frame rate " + std::to_string(m.fps) + " outside (0, 1000]");
+    if (m.rotation.size() != size_t(m.frames()) * size_t(m.joints()))
+        throw InputError(who + "rotations are not frames x joints");
+    if (!m.translation.empty() && m.translation.size() != m.rotation.size())
+        throw InputError(who + "translations are not frames x joints");
+    for (int j = 0; j < m.joints(); ++j) {
+        const Joint& J = m.skeleton.joints[size_t(j)];
+        if ((j == 0) != (J.parent < 0) || J.parent >= j)
+            throw InputError(who + "joint " + std::to_string(j) + " '" + J.name + "': parent " + std::to_string(J.parent) + " (joint 0 is the only root, parents come first)");
+        if (!J.offset.allFinite()) throw InputError(who + "joint '" + J.name + "': offset not finite");
+    }
+    for (const Vec3& p : m.root_position)
+        if (!p.allFinite()) throw InputError(who + "root position not finite");
+    for (size_t i = 0; i < m.rotation.size(); ++i)
+        if (!m.rotation[i].coeffs().allFinite() || std::abs(m.rotation[i].squaredNorm() - 1) > 1e-3)
+            throw InputError(who + "rotation " + std::to_string(i) + " (frame " + std::to_string(i / size_t(m.joints())) + ") is not a unit quaternion");
+}
+
+}  // namespace
+
+nlohmann::json Session::load_motions(std::vector<Motion> motions) {
+    if (motions.empty()) throw InputError("no motion given");
+    for (const Motion& m : motions) check_motion(m);
+    impl_->motions = std::move(motions);
     impl_->drop_graph();
     return motions_json();
 }
@@ -303,6 +339,13 @@ Session::Replay Session::rollout(const std::string& replay_schedule, uint64_t se
 std::string Session::export_bvh() const {
     if (!impl_->last_rollout) throw InputError("nothing to export yet: replay a policy first");
     return write_bvh(*impl_->last_rollout);
+}
+
+std::string Session::export_glb(bool body) const {
+    if (!impl_->last_rollout) throw InputError("nothing to export yet: replay a policy first");
+    GlbOptions o;
+    o.body = body;
+    return write_glb(*impl_->last_rollout, o);
 }
 
 Session::Replay Session::steer_step(double target_angle) {

@@ -30,6 +30,9 @@ public:
     // The graph and the learner are dropped. Returns motions_json().
     nlohmann::json load_walker();
     nlohmann::json load_files(const std::vector<NamedBytes>& files, const LoadOptions& options = {});
+    // Replace the motions with motions built elsewhere (the page samples glTF/FBX clips with
+    // three.js's loaders). Each is checked first (check_motion); nothing changes on error.
+    nlohmann::json load_motions(std::vector<Motion> motions);
     // [{name, format, frames, fps, joints, duration, unit}, ...]
     nlohmann::json motions_json() const;
     int motion_count() const;
@@ -88,6 +91,9 @@ public:
     };
     Replay rollout(const std::string& replay_schedule, uint64_t seed = 1);
     std::string export_bvh() const;  // the last rollout's motion as BVH text
+    // The last rollout's motion as an animated GLB (gltf_write.hpp, the CLI's export-gltf
+    // writer); InputError when the build has no glTF writer.
+    std::string export_glb(bool body = true) const;
 
     // Interactive steering (relative-mode policy): start somewhere, then one edge at a time
     // toward a world direction (radians about +Y, 0 = +x, pi/2 = +z).
