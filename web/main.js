@@ -11,6 +11,9 @@ import { DataPanel, readParams, sortForLoading } from './panels/data.js';
 import { Messages } from './panels/messages.js';
 import { ServerApi } from './server-api.js';
 import { BrowserCompute, ServerCompute } from './compute.js';
+import { loadDroppedFiles } from './anim-import.js';
+import { attachCharacter } from './panels/character.js';
+import { attachGltfExport } from './panels/export.js';
 
 const $ = (id) => document.getElementById(id);
 const status = (window.appStatus = {
@@ -35,6 +38,7 @@ let view;
 try {
   view = new View3D($('view3d'));
   status.webgl = view.webglVersion;
+  view.character = attachCharacter(view, { lineToggle: $('skeleton-toggle'), note: $('contact-note'), status });
 } catch (e) {
   status.error = `WebGL is not available: ${e.message}`;
   reportError(status.error);
@@ -168,7 +172,7 @@ const data = new DataPanel({
     const payload = await Promise.all(sorted.map(async (f) => ({ name: f.name, bytes: await f.arrayBuffer() })));
     let r;
     try {
-      r = await worker.call('loadFiles', { files: payload }, null, payload.map((p) => p.bytes));
+      r = await loadDroppedFiles(worker, payload, readParams().fps);  // glTF/FBX: sampled by three.js
     } catch (e) {
       setStatus('ready');
       throw e;  // the old motions and graph stay as they were
@@ -289,6 +293,7 @@ async function replay() {
   play(c, `replay ${replayRows.text()} · mean reward ${r.meanReward.toFixed(3)}`);
 }
 $('replay-button').onclick = () => job('replay', replay);
+attachGltfExport({ button: $('export-gltf-button'), worker, job, messages, status });
 $('export-button').onclick = () => job('export', async () => {
   const text = await worker.call('exportBvh');
   const a = document.createElement('a');

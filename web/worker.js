@@ -3,6 +3,7 @@
 // Long commands also post {id, progress: {...}} on the way. Commands run one at a time in order;
 // 'cancel' is handled at once and stops a training run between chunks.
 import createMograph from './wasm/mograph.mjs';
+import { animCommands } from './anim-worker.js';
 
 let session = null;
 let cancelRequested = false;
@@ -111,6 +112,8 @@ const commands = {
     return session.qHash();
   },
 };
+
+Object.assign(commands, animCommands(() => session, check));
 
 self.onmessage = (event) => {
   const { id, cmd, args } = event.data;

@@ -29,7 +29,8 @@ export class DataPanel {
     this.list.replaceChildren();
     motions.forEach((m, i) => {
       const li = document.createElement('li');
-      li.textContent = `${m.name} · ${m.format} · ${m.frames} frames @ ${Number(m.fps).toFixed(0)} fps · ${m.joints} joints`;
+      li.textContent = `${m.name} · ${m.format} · ${m.frames} frames @ ${Number(m.fps).toFixed(0)} fps · ${m.joints} joints` +
+        (m.keyFrames ? ` (file: ${m.keyFrames} frames @ ${m.keyRate} fps)` : '');
       li.title = 'click to view this clip';
       li.onclick = () => this.onSelect?.(i);
       this.list.append(li);
