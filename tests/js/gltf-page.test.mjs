@@ -189,6 +189,9 @@ test('a Blender GLB picked in the page: clip, graph, training, replay, native po
   await pick(join(animationsDir, file));
   await checkLoaded(t, file, entry, bin);
   await shoot('character-glb', 25);
+  await page.click('#motion-list li >> nth=0');  // the source clip, as Blender exported it
+  await page.waitForFunction(() => window.appStatus.clip?.label.includes('source clip'), null, { timeout: 10000 });
+  await shoot('character-glb-source', 30);
   assert.deepEqual(pageErrors, []);
 });
 

@@ -157,8 +157,24 @@ export class Character {
       this.group.add(mesh);
       this.bones.push({ mesh, parent: q, child: j, len });
     }
+    this.#heads(c);
     this.#footMarks(c);
     this.#visibility();
+  }
+
+  // A head joint that leads to no bone (only eyes, or an end site on top of it) gets a sphere
+  // above it, along its neck.
+  #heads(c) {
+    const names = c.names ?? [];
+    for (let j = 0; j < c.joints; j++) {
+      const q = c.parents[j];
+      if (q < 0 || !/head/i.test(names[j] ?? '') || /end|top/i.test(names[j]) || this.bones.some((b) => b.parent === j)) continue;
+      const mesh = new THREE.Mesh(new THREE.SphereGeometry(0.095, 20, 14).scale(0.92, 1.1, 1).translate(0, 0.085, 0), this.head);
+      mesh.castShadow = true;
+      mesh.matrixAutoUpdate = false;
+      this.group.add(mesh);
+      this.bones.push({ mesh, parent: q, child: j, len: 0, head: true });
+    }
   }
 
   // One disc per foot per planted frame, where it stood: a clean plant stacks into one footprint,
@@ -204,7 +220,8 @@ export class Character {
       d.fromArray(p, base + b.child * 3).sub(a);
       const len = d.length();
       q.setFromUnitVectors(UP, len > 1e-9 ? d.divideScalar(len) : UP);
-      b.mesh.matrix.compose(a, q, s.set(1, len / b.len, 1));
+      if (b.head) b.mesh.matrix.compose(a.fromArray(p, base + b.child * 3), q, s.set(1, 1, 1));
+      else b.mesh.matrix.compose(a, q, s.set(1, len / b.len, 1));
     }
     this.rings.count = 0;
     if (this.contacts) this.contacts.feet.forEach((j, k) => {
