@@ -10,6 +10,7 @@
 #include "mograph/graph_build.hpp"
 #include "mograph/svg_plot.hpp"
 #include "mograph/synthetic.hpp"
+#include "cmu16.hpp"
 #include "test_support.hpp"
 
 using namespace mograph;
@@ -100,14 +101,9 @@ TEST(PaperExperiments, Walker_PaperMode_Reported) {
 }
 
 TEST(PaperExperiments, Cmu16Walks_RelativeMode) {
-    const char* trials[] = {"12", "13", "14", "15", "16", "17", "18", "24", "26", "29"};
-    MOGRAPH_REQUIRE_MOCAP("cmu/asf_amc/16.asf");
     std::vector<Motion> clips;
-    for (const char* t : trials) {
-        std::string amc = std::string("cmu/asf_amc/16_") + t + ".amc";
-        MOGRAPH_REQUIRE_MOCAP(amc);
-        clips.push_back(load_asf_amc(test::mocap("cmu/asf_amc/16.asf"), test::mocap(amc)));
-    }
+    test::load_subject16_walks(clips);
+    if (IsSkipped() || HasFatalFailure()) return;
     MotionGraph g = build_motion_graph(clips, GraphParams{});
     ASSERT_GT(g.edge_count(), 0);
     PaperChecks rel = run_checks(g, StateMode::Relative, "CMU subject 16");

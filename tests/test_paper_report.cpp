@@ -10,6 +10,7 @@
 #include "mograph/experiment.hpp"
 #include "mograph/svg_plot.hpp"
 #include "mograph/synthetic.hpp"
+#include "cmu16.hpp"
 #include "test_support.hpp"
 
 using namespace mograph;
@@ -157,14 +158,9 @@ TEST(PaperReport, Walker_RelativeExp1HoldsItsHeadingWithin3Degrees) {
 }
 
 TEST(PaperReport, Cmu16Walks_RelativeExp1HoldsItsHeadingWithin3Degrees) {
-    const char* trials[] = {"12", "13", "14", "15", "16", "17", "18", "24", "26", "29"};
-    MOGRAPH_REQUIRE_MOCAP("cmu/asf_amc/16.asf");
     std::vector<Motion> clips;
-    for (const char* t : trials) {
-        std::string amc = std::string("cmu/asf_amc/16_") + t + ".amc";
-        MOGRAPH_REQUIRE_MOCAP(amc);
-        clips.push_back(load_asf_amc(test::mocap("cmu/asf_amc/16.asf"), test::mocap(amc)));
-    }
+    test::load_subject16_walks(clips);
+    if (IsSkipped() || HasFatalFailure()) return;
     for (const auto& x : heading_of(clips, {0.2, 0.5}, "CMU 16")) {
         EXPECT_LE(x["worst_deg"].get<double>(), 3.0) << "ratio " << x["ratio"];
         EXPECT_LE(x["abs_error_deg"]["hi"].get<double>(), 3.0);

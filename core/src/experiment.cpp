@@ -215,6 +215,14 @@ RolloutOptions eval_options(const ConfigSetup& c) {
     return ro;
 }
 
+ViResult mode_values(const Environment& env, StateMode mode, const ExperimentOptions& opt) {
+    if (mode != StateMode::Relative) return {};
+    ViParams vp;
+    vp.gamma = opt.q.gamma;
+    vp.gamma_per_second = opt.q.gamma_per_second;
+    return value_iteration_relative(env, vp);
+}
+
 ConfigSetup make_config(const MotionGraph& g, const Environment& env, const ViResult* vi, const std::string& experiment,
                         double ratio, const StartSpec& start, const ExperimentOptions& opt) {
     ConfigSetup c;
@@ -338,13 +346,7 @@ ExperimentRun run_experiment(const MotionGraph& g, const std::string& experiment
     eo.mode = mode;
     eo.bins = opt.bins;
     Environment env(g, eo);
-    ViResult vi;
-    if (mode == StateMode::Relative) {
-        ViParams vp;
-        vp.gamma = opt.q.gamma;
-        vp.gamma_per_second = opt.q.gamma_per_second;
-        vi = value_iteration_relative(env, vp);
-    }
+    ViResult vi = mode_values(env, mode, opt);
     ConfigSetup c = make_config(g, env, mode == StateMode::Relative ? &vi : nullptr, experiment, ratio, opt.q.start, opt);
     SeedOutcome s = run_seed(c, opt.q.seed, progress);
     ExperimentRun run;

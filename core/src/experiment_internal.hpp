@@ -30,6 +30,9 @@ struct ConfigSetup {
     StartState eval;                     // where every replay starts
 };
 
+// Relative mode: the exact optimum of the bin model (value iteration); paper mode has none.
+ViResult mode_values(const Environment& env, StateMode mode, const ExperimentOptions& opt);
+
 ConfigSetup make_config(const MotionGraph& g, const Environment& env, const ViResult* vi, const std::string& experiment,
                         double ratio, const StartSpec& start, const ExperimentOptions& opt);
 // Rollout options of every replay: from c.eval, the configured steering and course.

@@ -173,13 +173,7 @@ ExperimentReport run_paper_experiments(const std::vector<Motion>& clips, const E
             eo.mode = mode;
             eo.bins = opt.bins;
             Environment env(g, eo);
-            ViResult vi;
-            if (mode == StateMode::Relative) {
-                ViParams vp;
-                vp.gamma = opt.q.gamma;
-                vp.gamma_per_second = opt.q.gamma_per_second;
-                vi = value_iteration_relative(env, vp);
-            }
+            const ViResult vi = mode_values(env, mode, opt);
             for (const auto& exp : opt.experiments)
                 for (const StartSpec& start : opt.starts) {
                     ConfigSetup c = make_config(g, env, mode == StateMode::Relative ? &vi : nullptr, exp, ratio, start, opt);

@@ -197,6 +197,17 @@ std::string trajectory_svg(const std::vector<Pose>& poses, const std::vector<int
     return trajectories_svg({TrajectoryLine{poses, segment}}, labels, title);
 }
 
+// Both learning-curve plots (one seed, many seeds) share their axes, so they read alike.
+static SvgPlotOptions learning_curve_axes(const std::string& title) {
+    SvgPlotOptions o;
+    o.title = title;
+    o.xlabel = "episode";
+    o.ylabel = "sum of rewards (Eq.4)";
+    o.width = 520;
+    o.height = 300;
+    return o;
+}
+
 std::string learning_curve_svg(const std::vector<double>& returns, int window, const std::string& title) {
     SvgSeries raw, avg;
     raw.color = "#9ecae1";
@@ -222,13 +233,7 @@ std::string learning_curve_svg(const std::vector<double>& returns, int window, c
             avg.y.push_back(sum / double(std::min<size_t>(i + 1, size_t(window))));
         }
     }
-    SvgPlotOptions o;
-    o.title = title;
-    o.xlabel = "episode";
-    o.ylabel = "sum of rewards (Eq.4)";
-    o.width = 520;
-    o.height = 300;
-    return svg_plot({raw, avg}, {}, o);
+    return svg_plot({raw, avg}, {}, learning_curve_axes(title));
 }
 
 }  // namespace mograph
@@ -277,13 +282,7 @@ std::string learning_curves_svg(const std::vector<std::vector<double>>& returns,
     avg.width = 2;
     avg.label = "mean over seeds, moving average (" + std::to_string(window) + ")";
     series.push_back(avg);
-    SvgPlotOptions o;
-    o.title = title;
-    o.xlabel = "episode";
-    o.ylabel = "sum of rewards (Eq.4)";
-    o.width = 520;
-    o.height = 300;
-    return svg_plot(series, {}, o);
+    return svg_plot(series, {}, learning_curve_axes(title));
 }
 
 }  // namespace mograph

@@ -3,12 +3,10 @@
 // `info` on the Blender-made test files gives the frames and joints of their BVH sources.
 #include <gtest/gtest.h>
 
-#include <array>
-#include <cstdio>
 #include <nlohmann/json.hpp>
-#include <sys/wait.h>
 
 #include "../anim_data.hpp"
+#include "cli_run.hpp"
 #include "mograph/anim_import.hpp"
 #include "mograph/motion_io.hpp"
 
@@ -16,16 +14,7 @@ using namespace mograph;
 
 namespace {
 
-std::string run(const std::string& cmd, int* code) {
-    FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-    std::string out;
-    std::array<char, 4096> buf;
-    size_t n;
-    while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
-    int st = pclose(p);
-    *code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-    return out;
-}
+std::string run(const std::string& cmd, int* code) { return mograph::test::run_command(cmd + " 2>&1", code); }
 
 std::string cli(const std::string& args, int* code) { return run(std::string(MOGRAPH_CLI) + " " + args, code); }
 

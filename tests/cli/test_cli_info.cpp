@@ -1,27 +1,17 @@
 // `mograph info` on the real files (table and JSON), and exit code 2 with the file named.
 #include <gtest/gtest.h>
 
-#include <array>
-#include <cstdio>
 #include <nlohmann/json.hpp>
-#include <sys/wait.h>
 
 #include "test_support.hpp"
+#include "cli_run.hpp"
 
 using namespace mograph;
 
 namespace {
 // Runs the CLI, returns stdout; exit code in *code.
 std::string run_cli(const std::string& args, int* code) {
-    std::string cmd = std::string(MOGRAPH_CLI) + " " + args + " 2>/dev/null";
-    FILE* p = popen(cmd.c_str(), "r");
-    std::string out;
-    std::array<char, 4096> buf;
-    size_t n;
-    while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
-    int st = pclose(p);
-    *code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-    return out;
+    return mograph::test::run_command(std::string(MOGRAPH_CLI) + " " + args + " 2>/dev/null", code);
 }
 }  // namespace
 
