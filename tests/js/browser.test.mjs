@@ -84,10 +84,13 @@ test('the skeleton is drawn (screenshot pixels with and without it)', async () =
   await page.waitForTimeout(100);
   const view = page.locator('#view3d');
   const withSkeleton = await view.screenshot();
-  await page.evaluate(() => { const v = window.app.view; v.bones.visible = v.joints.visible = v.boneMeshes.visible = false; });
+  // The character (panels/character.js, the default look) and the stick figure both go.
+  const look = () => page.evaluate(() => { const v = window.app.view; return [v.bones, v.joints, v.boneMeshes, v.character.group].map((o) => o.visible); });
+  const shown = await look();
+  await page.evaluate(() => { const v = window.app.view; v.bones.visible = v.joints.visible = v.boneMeshes.visible = v.character.group.visible = false; });
   await page.waitForTimeout(100);
   const without = await view.screenshot();
-  await page.evaluate(() => { const v = window.app.view; v.bones.visible = v.joints.visible = v.boneMeshes.visible = true; window.app.playback.play(); });
+  await page.evaluate((on) => { const v = window.app.view; [v.bones.visible, v.joints.visible, v.boneMeshes.visible, v.character.group.visible] = on; window.app.playback.play(); }, shown);
   const n = await differingPixels(withSkeleton, without);
   assert.ok(n > 1500, `only ${n} skeleton pixels`);
   await page.locator('#view-panel').screenshot({ path: `${shots}/view3d.png` });
