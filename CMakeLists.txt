@@ -47,6 +47,17 @@ target_include_directories(mograph_core SYSTEM PRIVATE /usr/include/stb)
 target_link_libraries(mograph_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
 target_compile_options(mograph_core PRIVATE -Wall -Wextra)
 target_compile_definitions(mograph_core PUBLIC EIGEN_MPL2_ONLY)
+# The grid kernel (core/src/grid_kernel*.cpp): one file per vector width, each with its own target
+# flags, picked at run time (MOGRAPH_SIMD forces one). No FMA anywhere, so all give the same bits.
+# -fno-math-errno lets the residual's sqrt vectorise (correctly rounded either way).
+set(MOGRAPH_KERNEL_FLAGS -fno-math-errno)
+set_source_files_properties(core/src/grid_kernel_sse2.cpp core/src/grid_kernel_wasm.cpp
+  PROPERTIES COMPILE_OPTIONS "${MOGRAPH_KERNEL_FLAGS}")
+if(NOT EMSCRIPTEN AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  set_source_files_properties(core/src/grid_kernel_avx2.cpp PROPERTIES COMPILE_OPTIONS "${MOGRAPH_KERNEL_FLAGS};-mavx2")
+  set_source_files_properties(core/src/grid_kernel_avx512.cpp PROPERTIES COMPILE_OPTIONS "${MOGRAPH_KERNEL_FLAGS};-mavx512f")
+  target_compile_definitions(mograph_core PRIVATE MOGRAPH_X86_KERNELS=1)
+endif()
 
 if(EMSCRIPTEN)
   add_subdirectory(wasm)

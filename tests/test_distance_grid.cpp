@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <array>
 #include <map>
+#include <thread>
 
 #include "mograph/asf_amc.hpp"
 #include "mograph/bvh.hpp"
@@ -194,6 +196,56 @@ TEST(DistanceGrid, TileSizeHaloAndThreadsDoNotChangeTheGrid) {
     const auto g1 = full_grids(clips, 10, 64, 0, 1), g2 = full_grids(clips, 10, 64, 0, 2);
     for (const auto& [ab, g] : g1)
         EXPECT_EQ(0, std::memcmp(g.d.data(), g2.at(ab).d.data(), g.d.size() * sizeof(float)));
+}
+
+TEST(DistanceGrid, SymmetricBitForBit) {
+    // D(a, i, b, j) = D(b, j - k + 1, a, i + k - 1): the windows swap roles. Only the upper half
+    // is computed, but entries inside diagonal tiles are computed directly on both sides, and a
+    // different tile size moves entries between the two cases: all must agree bit for bit.
+    WalkerOptions o;
+    o.seconds = 5;
+    o.seed = 8;
+    const std::vector<PointClouds> clips{walker_points(), motion_points(make_walker(o))};
+    const int k = 10;
+    for (int tile : {40, 1000}) {
+        const auto g = full_grids(clips, k, tile, 1, 2);
+        int wrong = 0;
+        long checked = 0;
+        for (const auto& [ab, d] : g) {
+            const FullGrid& t = g.at({ab.second, ab.first});
+            for (int i = 0; i < d.rows; ++i)
+                for (int c = 0; c < d.cols; ++c, ++checked)
+                    wrong += std::memcmp(&d.d[size_t(i) * d.cols + c], &t.d[size_t(c) * t.cols + i], sizeof(float)) != 0;
+        }
+        EXPECT_EQ(wrong, 0) << "tile " << tile;
+        EXPECT_GT(checked, 400000);
+    }
+}
+
+TEST(DistanceGrid, VisitsOnTheCallingThreadInTaskOrder) {
+    const PointClouds& a = walker_points();
+    WalkerOptions o;
+    o.seconds = 4;
+    o.seed = 2;
+    const std::vector<PointClouds> clips{a, motion_points(make_walker(o))};
+    auto order = [&](int threads) {
+        std::vector<std::array<int, 4>> seen;
+        const auto caller = std::this_thread::get_id();
+        for_each_grid_tile(clips, 10, 60, [&](const GridTile& t) {
+            EXPECT_EQ(std::this_thread::get_id(), caller);
+            seen.push_back({t.clip_a, t.clip_b, t.core_i0, t.core_j0});
+        }, {}, 1, threads);
+        return seen;
+    };
+    const auto one = order(1), two = order(2);
+    EXPECT_EQ(one, two);
+    // each upper tile, then its mirror (clip pair swapped, bounds swapped) unless it is diagonal
+    ASSERT_GE(one.size(), 4u);
+    EXPECT_EQ(one[0], (std::array<int, 4>{0, 0, 0, 9}));
+    const int T = one[1][3] - 9;  // the tile edge (grown from 60)
+    EXPECT_GE(T, 60);
+    EXPECT_EQ(one[1], (std::array<int, 4>{0, 0, 0, 9 + T}));  // after the diagonal tile: row tile 0, column tile 1
+    EXPECT_EQ(one[2], (std::array<int, 4>{0, 0, T, 9}));      // ... and its mirror
 }
 
 TEST(DistanceGrid, HaloHoldsTheNeighbours) {

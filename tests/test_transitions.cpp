@@ -116,6 +116,7 @@ TEST(Transitions, LocalMinimaMatchBruteForce) {
             }
     }
     TransitionOptions opt;
+    opt.keep_minima = true;
     opt.window = k;
     opt.ratio = 1.0;
     opt.tile = 50;
@@ -130,6 +131,7 @@ TEST(Transitions, LocalMinimaMatchBruteForce) {
 
 TEST(Transitions, RatioSelectsTheBestFraction) {
     TransitionOptions opt;
+    opt.keep_minima = true;
     const TransitionSearch all = [&] { TransitionOptions o = opt; o.ratio = 1.0; return find_transitions({walker_points()}, o); }();
     const size_t n = all.local_minima.size();
     ASSERT_GT(n, 20u);
@@ -138,6 +140,7 @@ TEST(Transitions, RatioSelectsTheBestFraction) {
     for (double r : {0.2, 0.25, 0.5}) {
         opt.ratio = r;
         const TransitionSearch s = find_transitions({walker_points()}, opt);
+        EXPECT_EQ(size_t(s.minima), n);
         EXPECT_EQ(s.local_minima.size(), n);
         EXPECT_EQ(s.selected.size(), size_t(std::ceil(r * double(n) - 1e-9))) << r;
         // every selected one is at least as good as every one left out
@@ -165,6 +168,7 @@ TEST(Transitions, RatioSelectsTheBestFraction) {
 
 TEST(Transitions, ThresholdAndEmptyResult) {
     TransitionOptions opt;
+    opt.keep_minima = true;
     opt.ratio = 1.0;
     const TransitionSearch all = find_transitions({walker_points()}, opt);
     std::vector<double> d;
@@ -179,6 +183,7 @@ TEST(Transitions, ThresholdAndEmptyResult) {
     opt.threshold = 1e-12;  // nothing is that close: empty, not an error
     const TransitionSearch none = find_transitions({walker_points()}, opt);
     EXPECT_TRUE(none.local_minima.empty());
+    EXPECT_EQ(none.minima, 0);
     EXPECT_TRUE(none.selected.empty());
     EXPECT_GT(none.pairs, 0);
 }
@@ -216,6 +221,7 @@ TEST(Transitions, TileSizeAndThreadsDoNotChangeTheResult) {
     o.seed = 4;
     const std::vector<PointClouds> clips{walker_points(), motion_points(make_walker(o))};
     TransitionOptions opt;
+    opt.keep_minima = true;
     opt.tile = 256;
     opt.threads = 1;
     const TransitionSearch big = find_transitions(clips, opt);
@@ -234,6 +240,61 @@ TEST(Transitions, TileSizeAndThreadsDoNotChangeTheResult) {
         EXPECT_EQ(big.selected[n].align.theta, small.selected[n].align.theta);
     }
     EXPECT_EQ(big.pairs, small.pairs);
+}
+
+TEST(Transitions, BoundedCandidatesGiveTheSameSelection) {
+    // The candidate store keeps only the smallest candidates; with a tiny budget it must prune
+    // (one pass) or run a second grid pass, and the selection must not change either way.
+    WalkerOptions o;
+    o.seconds = 12;
+    o.seed = 6;
+    const std::vector<PointClouds> clips{walker_points(), motion_points(make_walker(o))};
+    TransitionOptions opt;
+    opt.ratio = 0.25;
+    const TransitionSearch plain = find_transitions(clips, opt);
+    ASSERT_GT(plain.selected.size(), 100u);
+    EXPECT_EQ(plain.grid_passes, 1);
+    const int64_t need = int64_t(plain.selected.size());
+    for (int64_t budget : {4 * need, need + need / 2, need / 3, int64_t(2)}) {
+        opt.max_candidates = budget;
+        const TransitionSearch s = find_transitions(clips, opt);
+        EXPECT_EQ(s.minima, plain.minima);
+        // pruning keeps budget / 2 (plus later candidates below the cut, which depend on the order
+        // tiles finish): enough when budget / 2 covers the selection, never when budget does not
+        if (budget / 2 >= need) EXPECT_EQ(s.grid_passes, 1) << budget;
+        if (budget < need) EXPECT_EQ(s.grid_passes, 2) << budget;
+        ASSERT_EQ(s.selected.size(), plain.selected.size()) << budget;
+        for (size_t n = 0; n < s.selected.size(); ++n) {
+            EXPECT_EQ(key(s.selected[n]), key(plain.selected[n])) << budget;
+            EXPECT_EQ(s.selected[n].distance, plain.selected[n].distance);
+        }
+    }
+}
+
+TEST(Transitions, SelectedAreTheBestByTheDocumentedOrder) {
+    // Independent of the store: every local minimum (keep_minima), sorted by (distance, clip_a,
+    // frame_a, clip_b, frame_b) with the grid's float values; the first ceil(r n) are the selection.
+    WalkerOptions o;
+    o.seconds = 8;
+    o.seed = 1;
+    const std::vector<PointClouds> clips{walker_points(), motion_points(make_walker(o))};
+    TransitionOptions opt;
+    opt.keep_minima = true;
+    opt.ratio = 0.3;
+    const TransitionSearch s = find_transitions(clips, opt);
+    std::vector<Transition> all = s.local_minima;
+    std::sort(all.begin(), all.end(), [](const Transition& a, const Transition& b) {
+        return std::make_tuple(a.distance, a.clip_a, a.frame_a, a.clip_b, a.frame_b) <
+               std::make_tuple(b.distance, b.clip_a, b.frame_a, b.clip_b, b.frame_b);
+    });
+    all.resize(size_t(std::ceil(0.3 * double(all.size()) - 1e-9)));
+    std::set<Key> expect, got;
+    for (const auto& t : all) expect.insert(key(t));
+    for (const auto& t : s.selected) {
+        got.insert(key(t));
+        EXPECT_EQ(t.distance, window_distance_reference(clips[t.clip_a], t.frame_a, clips[t.clip_b], t.frame_b, 10));
+    }
+    EXPECT_EQ(got, expect);
 }
 
 TEST(Transitions, BadInput) {

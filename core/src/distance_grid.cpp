@@ -1,80 +1,56 @@
 #include "mograph/distance_grid.hpp"
 
-#include <Eigen/Core>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <string>
 
-#if !defined(__EMSCRIPTEN__) || defined(__EMSCRIPTEN_PTHREADS__)
-#include <condition_variable>
-#include <exception>
-#include <mutex>
-#include <thread>
-#define MOGRAPH_GRID_THREADS 1
-#endif
-
+#include "grid_engine.hpp"
+#include "grid_kernel.hpp"
 #include "mograph/error.hpp"
 #include "mograph/point_clouds.hpp"
-
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-#include <immintrin.h>
-#endif
 
 namespace mograph {
 namespace {
 
-using RowMat = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 using Clock = std::chrono::steady_clock;
+using gridk::kPanel;
 
-// Eigen's GEMM sums each entry in the same order wherever it sits in the product as long as both
-// dimensions are multiples of its micro-kernel's panel (measured: 8 rows with SSE, 24 with AVX,
-// 48 with AVX-512). Padding every tile's frame ranges to a multiple of kPad therefore makes each
-// distance bit-identical whatever the tile size, halo or thread count.
-#if defined(__AVX512F__)
-constexpr int kPad = 48;
-#elif defined(__AVX__)
-constexpr int kPad = 24;
-#else
+// A full tile's product dimension (tile + 2 halo + k - 1 frames) is grown to a multiple of kPad,
+// the same on every target, so tiles have the same bounds everywhere (the distances would not
+// change, but the tiles a visitor sees would).
 constexpr int kPad = 16;
-#endif
 int padded(int n) { return (n + kPad - 1) / kPad * kPad; }
 
-// Centroid sums along a diagonal restart ("anchor") every kAnchor rows, so their rounding is the
-// same in every tile.
-constexpr int kAnchor = 16;
-
-// Per-frame features of one clip (see the header for the algebra).
+// Per-frame features of one clip (see distance_grid.hpp for the algebra).
 struct ClipFeatures {
     int frames = 0, windows = 0;
-    RowMat xz;                    // frames x 2P: sqrt(w) x~ | sqrt(w) z~   (centred on the frame's centroid)
-    RowMat zmx;                   // frames x 2P: sqrt(w) z~ | -sqrt(w) x~  (so xz_u . zmx_v = H(u, v))
-    RowMat y;                     // frames x P:  sqrt(w) (y - mu_p)
-    std::vector<double> cx, cz;   // frame centroids on the ground, times sqrt(w1)
-    std::vector<double> s;        // per window start: centred squared norm of the window (SA)
-    std::vector<double> mx, mz;   // per window start: mean of the frame centroids, times sqrt(k w1)
+    std::vector<float> fx, fz, fy;  // frames x P: sqrt(w) x~, sqrt(w) z~ (centred on the frame's
+                                    // ground centroid), sqrt(w) (y - mu_p)
+    std::vector<double> cx, cz;     // frame centroids on the ground, times sqrt(w1)
+    std::vector<double> s;          // per window start: centred squared norm of the window (SA)
+    std::vector<double> mx, mz;     // per window start: mean of the frame centroids, times sqrt(k w1)
 };
 
 struct Features {
     int k = 0, points = 0;
-    double w1 = 0;                // sum of point weights (one frame)
+    double w1 = 0;  // sum of point weights (one frame)
     std::vector<ClipFeatures> clips;
 };
 
-Features make_features(const std::vector<PointClouds>& clips, int k) {
-    Features F;
-    F.k = k;
+// Per point: weight, its square root; and a fixed height per point (its mean over all frames),
+// which keeps the y features small and cancels in y - y'.
+void point_constants(const std::vector<PointClouds>& clips, std::vector<double>& w, std::vector<double>& sw,
+                     std::vector<double>& mu) {
     const int P = clips[0].points;
-    F.points = P;
-    std::vector<double> w(P), sw(P);
+    w.assign(P, 1.0);
+    sw.assign(P, 1.0);
+    mu.assign(P, 0.0);
     for (int p = 0; p < P; ++p) {
-        w[p] = clips[0].weight.empty() ? 1.0 : double(clips[0].weight[p]);
+        if (!clips[0].weight.empty()) w[p] = double(clips[0].weight[p]);
         sw[p] = std::sqrt(w[p]);
-        F.w1 += w[p];
     }
-    // A fixed height per point (its mean over all frames) keeps the y features small; it cancels
-    // in y - y', so any constant would give the same distances.
-    std::vector<double> mu(P, 0.0);
     double count = 0;
     for (const PointClouds& c : clips) {
         for (int f = 0; f < c.frames; ++f)
@@ -82,88 +58,103 @@ Features make_features(const std::vector<PointClouds>& clips, int k) {
         count += c.frames;
     }
     for (double& m : mu) m /= count;
+}
 
-    for (const PointClouds& c : clips) {
-        ClipFeatures cf;
-        cf.frames = c.frames;
-        cf.windows = c.frames - k + 1;
-        // kPad zero rows after the last frame let a padded tile read past the end of the clip.
-        cf.xz = RowMat::Zero(c.frames + kPad, 2 * P);
-        cf.zmx = RowMat::Zero(c.frames + kPad, 2 * P);
-        cf.y = RowMat::Zero(c.frames + kPad, P);
-        cf.cx.resize(c.frames);
-        cf.cz.resize(c.frames);
-        std::vector<double> s_frame(c.frames);
-        for (int f = 0; f < c.frames; ++f) {
-            const float* x = c.frame(f);
-            double sx = 0, sz = 0;
-            for (int p = 0; p < P; ++p) {
-                sx += w[p] * x[3 * p];
-                sz += w[p] * x[3 * p + 2];
-            }
-            const double cx = sx / F.w1, cz = sz / F.w1;
-            cf.cx[f] = cx;
-            cf.cz[f] = cz;
-            double s = 0;
-            for (int p = 0; p < P; ++p) {
-                const float fx = float(sw[p] * (x[3 * p] - cx));
-                const float fz = float(sw[p] * (x[3 * p + 2] - cz));
-                const float fy = float(sw[p] * (x[3 * p + 1] - mu[p]));
-                cf.xz(f, p) = fx;
-                cf.xz(f, P + p) = fz;
-                cf.zmx(f, p) = fz;
-                cf.zmx(f, P + p) = -fx;
-                cf.y(f, p) = fy;
-                s += double(fx) * fx + double(fz) * fz + double(fy) * fy;
-            }
-            s_frame[f] = s;
+// Per window start: SA (centred squared norm) and the scaled mean centroid.
+void window_terms(ClipFeatures& cf, const std::vector<double>& s_frame, int k, double w1) {
+    cf.s.resize(cf.windows);
+    cf.mx.resize(cf.windows);
+    cf.mz.resize(cf.windows);
+    for (int i = 0; i < cf.windows; ++i) {
+        double mx = 0, mz = 0, s = 0;
+        for (int m = 0; m < k; ++m) {
+            mx += cf.cx[i + m];
+            mz += cf.cz[i + m];
+            s += s_frame[i + m];
         }
-        cf.s.resize(cf.windows);
-        cf.mx.resize(cf.windows);
-        cf.mz.resize(cf.windows);
-        for (int i = 0; i < cf.windows; ++i) {
-            double mx = 0, mz = 0, s = 0;
-            for (int m = 0; m < k; ++m) {
-                mx += cf.cx[i + m];
-                mz += cf.cz[i + m];
-                s += s_frame[i + m];
-            }
-            mx /= k;
-            mz /= k;
-            double spread = 0;
-            for (int m = 0; m < k; ++m) {
-                const double dx = cf.cx[i + m] - mx, dz = cf.cz[i + m] - mz;
-                spread += dx * dx + dz * dz;
-            }
-            cf.s[i] = s + F.w1 * spread;
-            // scaled so that mA . mB below is k * w1 * (mean centroid A) . (mean centroid B)
-            cf.mx[i] = mx * std::sqrt(k * F.w1);
-            cf.mz[i] = mz * std::sqrt(k * F.w1);
+        mx /= k;
+        mz /= k;
+        double spread = 0;
+        for (int m = 0; m < k; ++m) {
+            const double dx = cf.cx[i + m] - mx, dz = cf.cz[i + m] - mz;
+            spread += dx * dx + dz * dz;
         }
-        // scaled so that the running sums give w1 * sum_m c_u . c_v directly
-        for (int f = 0; f < c.frames; ++f) {
-            cf.cx[f] *= std::sqrt(F.w1);
-            cf.cz[f] *= std::sqrt(F.w1);
-        }
-        F.clips.push_back(std::move(cf));
+        cf.s[i] = s + w1 * spread;
+        // scaled so that mA . mB below is k * w1 * (mean centroid A) . (mean centroid B)
+        cf.mx[i] = mx * std::sqrt(k * w1);
+        cf.mz[i] = mz * std::sqrt(k * w1);
     }
+    // scaled so that the window sums give w1 * sum_m c_u . c_v directly
+    for (int f = 0; f < cf.frames; ++f) {
+        cf.cx[f] *= std::sqrt(w1);
+        cf.cz[f] *= std::sqrt(w1);
+    }
+}
+
+ClipFeatures clip_features(const PointClouds& c, int k, double w1, const std::vector<double>& w,
+                           const std::vector<double>& sw, const std::vector<double>& mu) {
+    const int P = c.points;
+    ClipFeatures cf;
+    cf.frames = c.frames;
+    cf.windows = c.frames - k + 1;
+    cf.fx.resize(size_t(c.frames) * P);
+    cf.fz.resize(size_t(c.frames) * P);
+    cf.fy.resize(size_t(c.frames) * P);
+    cf.cx.resize(c.frames);
+    cf.cz.resize(c.frames);
+    std::vector<double> s_frame(c.frames);
+    for (int f = 0; f < c.frames; ++f) {
+        const float* x = c.frame(f);
+        double sx = 0, sz = 0;
+        for (int p = 0; p < P; ++p) {
+            sx += w[p] * x[3 * p];
+            sz += w[p] * x[3 * p + 2];
+        }
+        const double cx = sx / w1, cz = sz / w1;
+        cf.cx[f] = cx;
+        cf.cz[f] = cz;
+        double s = 0;
+        for (int p = 0; p < P; ++p) {
+            const size_t q = size_t(f) * P + p;
+            cf.fx[q] = float(sw[p] * (x[3 * p] - cx));
+            cf.fz[q] = float(sw[p] * (x[3 * p + 2] - cz));
+            cf.fy[q] = float(sw[p] * (x[3 * p + 1] - mu[p]));
+            s += double(cf.fx[q]) * cf.fx[q] + double(cf.fz[q]) * cf.fz[q] + double(cf.fy[q]) * cf.fy[q];
+        }
+        s_frame[f] = s;
+    }
+    window_terms(cf, s_frame, k, w1);
+    return cf;
+}
+
+Features make_features(const std::vector<PointClouds>& clips, int k) {
+    Features F;
+    F.k = k;
+    F.points = clips[0].points;
+    std::vector<double> w, sw, mu;
+    point_constants(clips, w, sw, mu);
+    for (double x : w) F.w1 += x;
+    for (const PointClouds& c : clips) F.clips.push_back(clip_features(c, k, F.w1, w, sw, mu));
     return F;
 }
 
 struct Task {
     int a = 0, b = 0;
-    int i0 = 0, rows = 0, j0 = 0, cols = 0;                  // stored block (with halo)
-    int ci0 = 0, crows = 0, cj0 = 0, ccols = 0;              // core block
+    int i0 = 0, rows = 0, j0 = 0, cols = 0;      // stored block (with halo)
+    int ci0 = 0, crows = 0, cj0 = 0, ccols = 0;  // core block
+    bool mirror = false;                         // also stands for the transposed tile
 };
 
+// The tiles of the upper half, in task order (grid_engine.hpp).
 std::vector<Task> make_tasks(const std::vector<PointClouds>& clips, int k, int tile, int halo) {
     std::vector<Task> tasks;
-    for (int a = 0; a < int(clips.size()); ++a)
-        for (int b = 0; b < int(clips.size()); ++b) {
+    const int n = int(clips.size());
+    for (int a = 0; a < n; ++a)
+        for (int b = a; b < n; ++b) {
             const int rows = clips[a].frames - k + 1, cols = clips[b].frames - k + 1;
             const int jfirst = k - 1;  // column index j is the window's last frame
             for (int r = 0; r < rows; r += tile)
-                for (int c = 0; c < cols; c += tile) {
+                for (int c = (a == b ? r : 0); c < cols; c += tile) {
                     Task t;
                     t.a = a;
                     t.b = b;
@@ -175,342 +166,266 @@ std::vector<Task> make_tasks(const std::vector<PointClouds>& clips, int k, int t
                     t.rows = std::min(rows, t.ci0 + t.crows + halo) - t.i0;
                     t.j0 = std::max(jfirst, t.cj0 - halo);
                     t.cols = std::min(jfirst + cols, t.cj0 + t.ccols + halo) - t.j0;
+                    t.mirror = !(a == b && r == c);
                     tasks.push_back(t);
                 }
         }
     return tasks;
 }
 
+// Buffers of one worker. The products are made for a strip of rows at a time (plus the k - 1
+// rows the window sums reach below it), so they stay in cache.
 struct Scratch {
-    RowMat G, H, Y;                 // per-frame products
-    std::vector<float> gw, hw, yw;  // window sums of one row
-    std::vector<double> dot, cross;
-    std::vector<double> qd, qc, qd_prev, qc_prev;
+    std::vector<float> arows, bpanels;   // packed operands
+    std::vector<float> G, H, Y;          // strip x ld frame products
+    std::vector<double> Qd, Qc;          // strip x cols centroid sums, and the row above the strip
+    std::vector<double> qd_above, qc_above;
+    std::vector<float> gw, hw, yw;       // window sums of one row chunk
+    std::vector<float> tile, mirror;     // the distances of the tile and of its transpose
     double gemm_seconds = 0;
 };
 
-// The elementwise loops below are compiled twice on x86-64 GCC (AVX2 and baseline, picked at load
-// time). They are plain IEEE adds and multiplies per element, no contraction, no reordering across
-// elements, so both versions give the same bits; AVX2 only does more elements per instruction.
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__AVX2__)
-#define MOGRAPH_SIMD_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define MOGRAPH_SIMD_CLONES
-#endif
+int strip_rows(int k) { return std::max(32, k); }
+constexpr int kChunk = 64;   // columns of distances made together
+constexpr int kAnchor = 16;  // the centroid running sums restart every kAnchor steps
 
-// x[c] = sqrt(x[c]) (correctly rounded in every version, so the same bits). std::sqrt in a loop
-// is not vectorised because of errno; Eigen's packet sqrt and the AVX intrinsic are.
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__AVX__)
-__attribute__((target("avx"))) void sqrt_avx(double* x, int C) {
-    int c = 0;
-    for (; c + 4 <= C; c += 4) _mm256_storeu_pd(x + c, _mm256_sqrt_pd(_mm256_loadu_pd(x + c)));
-    for (; c < C; ++c) x[c] = std::sqrt(x[c]);
-}
-void sqrt_in_place(double* x, int C) {
-    static const bool avx = __builtin_cpu_supports("avx");
-    if (avx) return sqrt_avx(x, C);
-    Eigen::Map<Eigen::ArrayXd> n(x, C);
-    n = n.sqrt();
-}
-#else
-void sqrt_in_place(double* x, int C) {
-    Eigen::Map<Eigen::ArrayXd> n(x, C);
-    n = n.sqrt();
-}
-#endif
-
-// Centroid sums of one anchor row, as `direct` in compute_tile adds them (same order, same bits):
-// qd[c] = sum_m a(m) . b(c + m), qc[c] = sum_m a(m) x b(c + m), where a points at the row's
-// first frame and b at the first column's first frame.
-MOGRAPH_SIMD_CLONES
-void centroid_direct_row(int k, const double* __restrict ax, const double* __restrict az, const double* __restrict bx,
-                         const double* __restrict bz, int C, double* __restrict qd, double* __restrict qc) {
-    for (int c = 0; c < C; ++c) qd[c] = qc[c] = 0.0;
-    for (int m = 0; m < k; ++m) {
-        const double axm = ax[m], azm = az[m];
-        const double* __restrict bxm = bx + m;
-        const double* __restrict bzm = bz + m;
-        for (int c = 0; c < C; ++c) {
-            qd[c] += axm * bxm[c] + azm * bzm[c];
-            qc[c] += axm * bzm[c] - bxm[c] * azm;
+// Centroid sums of window pair (i, c) (window starts in clips a and b): Q = sum_m of the frame
+// pair terms (A.c[i+m], B.c[c+m]). Along each diagonal they run as (q - old) + new and restart
+// with a direct sum where min(i, c) is a multiple of kAnchor, so every value is one function of
+// (i, c) whatever the tile, and Q(c, i) = Q(i, c) bit for bit (the cross sum flips sign exactly)
+// for a clip against itself. The expressions are the kernel's (centroid_*_row), term for term.
+struct CentroidSums {
+    const ClipFeatures& A;
+    const ClipFeatures& B;
+    int k;
+    void direct(int i, int c, double& d, double& x) const {
+        d = x = 0.0;
+        for (int m = 0; m < k; ++m) {
+            const double ax = A.cx[i + m], az = A.cz[i + m], bx = B.cx[c + m], bz = B.cz[c + m];
+            d += ax * bx + az * bz;
+            x += ax * bz - bx * az;
         }
     }
-}
-
-// One step down the diagonals for columns 1..C-1, as `step` does: from the previous row's
-// (c - 1), drop the frame pair (first frames) and add the pair k frames on.
-MOGRAPH_SIMD_CLONES
-void centroid_step_row(int k, const double* __restrict ax, const double* __restrict az, const double* __restrict bx,
-                       const double* __restrict bz, int C, const double* __restrict pd, const double* __restrict pc,
-                       double* __restrict qd, double* __restrict qc) {
-    const double a_ox = ax[-1], a_oz = az[-1], a_nx = ax[k - 1], a_nz = az[k - 1];
-    for (int c = 1; c < C; ++c) {
-        const int co = c - 1, cn = c + k - 1;
-        qd[c] = pd[co] - (a_ox * bx[co] + a_oz * bz[co]) + (a_nx * bx[cn] + a_nz * bz[cn]);
-        qc[c] = pc[co] - (a_ox * bz[co] - bx[co] * a_oz) + (a_nx * bz[cn] - bx[cn] * a_nz);
+    void step(int i, int c, double& d, double& x) const {  // from (i - 1, c - 1) to (i, c)
+        const double ox = A.cx[i - 1], oz = A.cz[i - 1], nx = A.cx[i + k - 1], nz = A.cz[i + k - 1];
+        const double box = B.cx[c - 1], boz = B.cz[c - 1], bnx = B.cx[c + k - 1], bnz = B.cz[c + k - 1];
+        d = (d - (ox * box + oz * boz)) + (nx * bnx + nz * bnz);
+        x = (x - (ox * boz - box * oz)) + (nx * bnz - bnx * nz);
     }
-}
+    void canonical(int i, int c, double& d, double& x) const {
+        const int back = std::min(i, c) % kAnchor;
+        direct(i - back, c - back, d, x);
+        for (int t = back - 1; t >= 0; --t) step(i - t, c - t, d, x);
+    }
+};
 
-// out[c] = sum_{m < k} g[m * stride + m + c], c < C: one row of window sums along the diagonals,
-// always added in the same order.
-MOGRAPH_SIMD_CLONES
-void diagonal_sum(const float* __restrict g, size_t stride, int k, int C, float* __restrict out) {
-    // Columns in chunks kept in registers while the k terms are added (same order as a
-    // plain loop over m, so the same bits); the tail one column at a time.
-    constexpr int kChunk = 64;  // enough independent sums to hide the add latency
-    int c = 0;
-    for (; c + kChunk <= C; c += kChunk) {
-        float acc[kChunk];
-        for (int q = 0; q < kChunk; ++q) acc[q] = g[c + q];
-        for (int m = 1; m < k; ++m) {
-            const float* __restrict gm = g + size_t(m) * stride + size_t(m) + size_t(c);
-            for (int q = 0; q < kChunk; ++q) acc[q] += gm[q];
+// Centroid sums of the strip's rows (tile rows r0 .. r0+rs-1) into s.Qd, s.Qc (rs x C): each row
+// steps from the row above where it can (kernel, vectorised) and is fixed up where a sum restarts.
+void strip_centroids(const gridk::Kernel& K, const CentroidSums& Q, const Task& t, Scratch& s, int r0, int rs) {
+    const int k = Q.k, C = t.cols, v0 = t.j0 - k + 1;
+    for (int r = r0; r < r0 + rs; ++r) {
+        const int i = t.i0 + r;
+        double* qd = s.Qd.data() + size_t(r - r0) * C;
+        double* qc = s.Qc.data() + size_t(r - r0) * C;
+        if (r == 0) {
+            for (int c = 0; c < C; ++c) Q.canonical(i, v0 + c, qd[c], qc[c]);
+            continue;
         }
-        for (int q = 0; q < kChunk; ++q) out[c + q] = acc[q];
+        const double* pd = r == r0 ? s.qd_above.data() : qd - C;
+        const double* pc = r == r0 ? s.qc_above.data() : qc - C;
+        K.centroid_step_row(k, Q.A.cx.data() + i, Q.A.cz.data() + i, Q.B.cx.data() + v0, Q.B.cz.data() + v0, C, pd, pc,
+                            qd, qc);
+        Q.canonical(i, v0, qd[0], qc[0]);
+        if (i % kAnchor == 0 && i < v0 + C) {  // columns c >= i restart at this row
+            const int from = std::max(0, i - v0);
+            K.centroid_direct_row(k, Q.A.cx.data() + i, Q.A.cz.data() + i, Q.B.cx.data() + v0 + from,
+                                  Q.B.cz.data() + v0 + from, C - from, qd + from, qc + from);
+        }
+        for (int c = ((v0 + kAnchor - 1) / kAnchor) * kAnchor; c < std::min(i, v0 + C); c += kAnchor)
+            Q.direct(i, c, qd[c - v0], qc[c - v0]);  // columns c < i restart where c is an anchor
     }
-    for (; c < C; ++c) {
-        float acc = g[c];
-        for (int m = 1; m < k; ++m) acc += g[size_t(m) * stride + size_t(m) + size_t(c)];
-        out[c] = acc;
-    }
+    s.qd_above.assign(s.Qd.begin() + long(rs - 1) * C, s.Qd.begin() + long(rs) * C);
+    s.qc_above.assign(s.Qc.begin() + long(rs - 1) * C, s.Qc.begin() + long(rs) * C);
 }
 
-// D = SA + SB - 2 Y - 2 sqrt(dot^2 + cross^2) for one row of pairs (plain loops the compiler
-// vectorises; the square root through Eigen, whose packet sqrt needs no errno handling).
-MOGRAPH_SIMD_CLONES
-void residual_row(int C, double sa, double max_, double maz, const double* __restrict sb,
-                  const double* __restrict mbx, const double* __restrict mbz, const double* __restrict qd,
-                  const double* __restrict qc, const float* __restrict gw, const float* __restrict hw,
-                  const float* __restrict yw, double* __restrict base, double* __restrict norm, float* __restrict out) {
-    for (int c = 0; c < C; ++c) {
-        const double dot = double(gw[c]) + (qd[c] - (max_ * mbx[c] + maz * mbz[c]));
-        const double cross = double(hw[c]) + (qc[c] - (max_ * mbz[c] - maz * mbx[c]));
-        norm[c] = dot * dot + cross * cross;
-        base[c] = sa + sb[c] - 2.0 * double(yw[c]);
-    }
-    sqrt_in_place(norm, C);
-    for (int c = 0; c < C; ++c) {
-        const double d = base[c] - 2.0 * norm[c];
-        out[c] = float(0.5 * (d + std::fabs(d)));  // max(d, 0) exactly, without a branch
-    }
+// Frame products of strip buffer rows [from, to), i.e. frame rows u + from .. u + to - 1.
+void strip_products(const gridk::Kernel& K, const Features& F, const Task& t, Scratch& s, int u, int from, int to,
+                    size_t ld) {
+    const int P = F.points;
+    const size_t o = size_t(from) * ld;
+    const auto g0 = Clock::now();
+    K.products(s.arows.data() + size_t(u - t.i0 + from) * 3 * P, to - from, s.bpanels.data(), int(ld / kPanel), P,
+               s.G.data() + o, s.H.data() + o, s.Y.data() + o, ld);
+    s.gemm_seconds += std::chrono::duration<double>(Clock::now() - g0).count();
 }
 
-// The distances of one stored block into out (rows x cols).
-void compute_tile(const Features& F, const Task& t, Scratch& s, float* out) {
-    const int k = F.k;
+// Moves the last `n` of `used` strip rows to the top (they are the next strip's first rows).
+void keep_rows(Scratch& s, int used, int n, size_t ld) {
+    const size_t from = size_t(used - n) * ld, len = size_t(n) * ld;
+    for (auto* v : {&s.G, &s.H, &s.Y}) std::memmove(v->data(), v->data() + from, len * sizeof(float));
+}
+
+void prepare_scratch(const Features& F, const Task& t, Scratch& s, int nu, int nv, size_t ld) {
+    const int P = F.points, k = F.k;
     const ClipFeatures& A = F.clips[t.a];
     const ClipFeatures& B = F.clips[t.b];
-    const int R = t.rows, C = t.cols;
-    const int nu = padded(R + k - 1), nv = padded(C + k - 1);
-    const int u0 = t.i0, v0 = t.j0 - k + 1;  // first frame of the row / column frame ranges
+    const size_t S = size_t(strip_rows(k));
+    s.arows.resize(size_t(nu) * 3 * P);
+    s.bpanels.resize(ld * 3 * P);
+    gridk::pack_rows(A.fx.data(), A.fz.data(), A.fy.data(), P, t.i0, nu, s.arows.data());
+    gridk::pack_columns(B.fx.data(), B.fz.data(), B.fy.data(), P, t.j0 - k + 1, nv, s.bpanels.data());
+    for (auto* v : {&s.G, &s.H, &s.Y}) v->resize((S + size_t(k) - 1) * ld);
+    for (auto* v : {&s.Qd, &s.Qc}) v->resize(S * size_t(t.cols));
+    for (auto* v : {&s.gw, &s.hw, &s.yw}) v->resize(size_t(kChunk));
+}
 
-    const auto g0 = Clock::now();
-    const auto Axz = A.xz.middleRows(u0, nu);
-    s.G.resize(nu, nv);
-    s.H.resize(nu, nv);
-    s.Y.resize(nu, nv);
-    s.G.noalias() = Axz * B.xz.middleRows(v0, nv).transpose();
-    s.H.noalias() = Axz * B.zmx.middleRows(v0, nv).transpose();
-    s.Y.noalias() = A.y.middleRows(u0, nu) * B.y.middleRows(v0, nv).transpose();
-    s.gemm_seconds += std::chrono::duration<double>(Clock::now() - g0).count();
-
-    // Window sums along the diagonals, W(r, c) = sum_m G(r + m, c + m), are taken row by row below.
-    s.gw.resize(C);
-    s.hw.resize(C);
-    s.yw.resize(C);
-    s.dot.resize(C);
-    s.cross.resize(C);
-
-    // Centroid terms (double): Q(r, c) = sum_m c_a(u0 + r + m) . c_b(v0 + c + m) and the same with
-    // the 2-D cross product, by a running sum along each diagonal that restarts at rows that are
-    // multiples of kAnchor and at the diagonal's first column (see canonical_q).
-    const double* ax = A.cx.data() + u0;
-    const double* az = A.cz.data() + u0;
-    const double* bx = B.cx.data() + v0;
-    const double* bz = B.cz.data() + v0;
-    const double* gax = A.cx.data();
-    const double* gaz = A.cz.data();
-    const double* gbx = B.cx.data();
-    const double* gbz = B.cz.data();
-    auto direct = [&](int i, int jp, double& d, double& x) {  // global window starts i (a), jp (b)
-        d = 0;
-        x = 0;
-        for (int m = 0; m < k; ++m) {
-            d += gax[i + m] * gbx[jp + m] + gaz[i + m] * gbz[jp + m];
-            x += gax[i + m] * gbz[jp + m] - gbx[jp + m] * gaz[i + m];
+// Window sums and residuals of the strip's rows, column chunk by column chunk (rows inner, so
+// the k rows a window sum reads stay in L1 from one row to the next).
+void strip_distances(const gridk::Kernel& K, const Features& F, const Task& t, Scratch& s, int r0, int rs,
+                     size_t ld, float* out) {
+    const int k = F.k, C = t.cols, v0 = t.j0 - k + 1;
+    const ClipFeatures& A = F.clips[t.a];
+    const ClipFeatures& B = F.clips[t.b];
+    for (int c0 = 0; c0 < C; c0 += kChunk) {
+        const int cn = std::min(kChunk, C - c0), vc = v0 + c0;
+        for (int r = 0; r < rs; ++r) {
+            const size_t o = size_t(r) * ld + size_t(c0), oq = size_t(r) * C + size_t(c0);
+            K.diagonal_sum(s.G.data() + o, ld, k, cn, s.gw.data());
+            K.diagonal_sum(s.H.data() + o, ld, k, cn, s.hw.data());
+            K.diagonal_sum(s.Y.data() + o, ld, k, cn, s.yw.data());
+            const int wa = t.i0 + r0 + r;  // window start in clip a
+            K.residual_row(cn, A.s[wa], A.mx[wa], A.mz[wa], B.s.data() + vc, B.mx.data() + vc, B.mz.data() + vc,
+                           s.Qd.data() + oq, s.Qc.data() + oq, s.gw.data(), s.hw.data(), s.yw.data(),
+                           out + size_t(r0 + r) * C + c0);
         }
-    };
-    // one step along the diagonal to (i, jp): drop frame pair (i-1, jp-1), add (i+k-1, jp+k-1)
-    auto step = [&](int i, int jp, double& d, double& x) {
-        const int io = i - 1, jo = jp - 1, in = i + k - 1, jn = jp + k - 1;
-        d = d - (gax[io] * gbx[jo] + gaz[io] * gbz[jo]) + (gax[in] * gbx[jn] + gaz[in] * gbz[jn]);
-        x = x - (gax[io] * gbz[jo] - gbx[jo] * gaz[io]) + (gax[in] * gbz[jn] - gbx[jn] * gaz[in]);
-    };
-    auto canonical_q = [&](int i, int jp, double& d, double& x) {
-        int ia = i - i % kAnchor;
-        if (jp - (i - ia) < 0) ia = i - jp;  // the diagonal starts at column 0 below the anchor row
-        direct(ia, jp - (i - ia), d, x);
-        for (int t = ia + 1; t <= i; ++t) step(t, jp - (i - t), d, x);
-    };
-    s.qd.assign(C, 0.0);
-    s.qc.assign(C, 0.0);
-    s.qd_prev.assign(C, 0.0);
-    s.qc_prev.assign(C, 0.0);
-    for (int r = 0; r < R; ++r) {
-        double* qd = s.qd.data();
-        double* qc = s.qc.data();
-        const int i = u0 + r;
-        if (r == 0) {
-            for (int c = 0; c < C; ++c) canonical_q(i, v0 + c, qd[c], qc[c]);
-        } else if (i % kAnchor == 0) {
-            centroid_direct_row(k, ax + r, az + r, bx, bz, C, qd, qc);
-        } else {
-            if (v0 == 0) direct(i, 0, qd[0], qc[0]);
-            else canonical_q(i, v0, qd[0], qc[0]);
-            centroid_step_row(k, ax + r, az + r, bx, bz, C, s.qd_prev.data(), s.qc_prev.data(), qd, qc);
-        }
-        diagonal_sum(s.G.data() + size_t(r) * nv, size_t(nv), k, C, s.gw.data());
-        diagonal_sum(s.H.data() + size_t(r) * nv, size_t(nv), k, C, s.hw.data());
-        diagonal_sum(s.Y.data() + size_t(r) * nv, size_t(nv), k, C, s.yw.data());
-
-        // Eq.1's residual at the optimal rotation, per pair.
-        const int wa = t.i0 + r;  // window start in clip a
-        residual_row(C, A.s[wa], A.mx[wa], A.mz[wa], B.s.data() + v0, B.mx.data() + v0, B.mz.data() + v0,
-                     qd, qc, s.gw.data(), s.hw.data(), s.yw.data(), s.dot.data(), s.cross.data(), out + size_t(r) * C);
-        std::swap(s.qd, s.qd_prev);
-        std::swap(s.qc, s.qc_prev);
     }
+}
+
+// The distances of one stored block into out (rows x cols, row-major).
+void compute_tile(const gridk::Kernel& K, const Features& F, const Task& t, Scratch& s, float* out) {
+    const int k = F.k, R = t.rows;
+    const int nu = R + k - 1, nv = t.cols + k - 1;
+    const size_t ld = size_t((nv + kPanel - 1) / kPanel) * kPanel;
+    prepare_scratch(F, t, s, nu, nv, ld);
+    const CentroidSums Q{F.clips[t.a], F.clips[t.b], k};
+    const int S = strip_rows(k);
+    for (int r0 = 0; r0 < R; r0 += S) {
+        const int rs = std::min(S, R - r0), need = rs + k - 1;
+        int have = 0;
+        if (r0 > 0) {  // the previous strip filled S + k - 1 rows; its last k - 1 start this one
+            keep_rows(s, S + k - 1, k - 1, ld);
+            have = k - 1;
+        }
+        strip_products(K, F, t, s, t.i0 + r0, have, need, ld);
+        strip_centroids(K, Q, t, s, r0, rs);
+        strip_distances(K, F, t, s, r0, rs, ld, out);
+    }
+}
+
+GridTile tile_view(const Task& t, const float* d) {
+    GridTile g;
+    g.clip_a = t.a;
+    g.clip_b = t.b;
+    g.i0 = t.i0;
+    g.rows = t.rows;
+    g.j0 = t.j0;
+    g.cols = t.cols;
+    g.core_i0 = t.ci0;
+    g.core_rows = t.crows;
+    g.core_j0 = t.cj0;
+    g.core_cols = t.ccols;
+    g.distance = d;
+    return g;
+}
+
+// The transposed tile: clip b's windows (rows, by start frame) against clip a's (columns, by end frame).
+GridTile mirror_view(const Task& t, int k, const float* d) {
+    GridTile g;
+    g.clip_a = t.b;
+    g.clip_b = t.a;
+    g.i0 = t.j0 - (k - 1);
+    g.rows = t.cols;
+    g.j0 = t.i0 + (k - 1);
+    g.cols = t.rows;
+    g.core_i0 = t.cj0 - (k - 1);
+    g.core_rows = t.ccols;
+    g.core_j0 = t.ci0 + (k - 1);
+    g.core_cols = t.crows;
+    g.distance = d;
+    return g;
+}
+
+void transpose(const float* in, int rows, int cols, float* out) {
+    constexpr int B = 16;
+    for (int r0 = 0; r0 < rows; r0 += B)
+        for (int c0 = 0; c0 < cols; c0 += B)
+            for (int r = r0; r < std::min(rows, r0 + B); ++r)
+                for (int c = c0; c < std::min(cols, c0 + B); ++c) out[size_t(c) * rows + r] = in[size_t(r) * cols + c];
 }
 
 }  // namespace
 
-GridStats for_each_grid_tile(const std::vector<PointClouds>& clips, int window, int tile, const TileVisitor& visit,
-                             const Progress& progress, int halo, int threads) {
+namespace detail {
+
+GridStats run_grid(const std::vector<PointClouds>& clips, int window, int tile, int halo, int threads,
+                   const WorkerVisit& work, const TileVisitor& ordered, const Progress& progress) {
     const auto t0 = Clock::now();
     check_clips(clips, window);
     if (tile < 1) throw InputError("distance grid: the tile size must be at least 1");
     if (halo < 0) throw InputError("distance grid: the halo must not be negative");
+    const gridk::Kernel& K = gridk::select_kernel();
     const Features F = make_features(clips, window);
-    // A full tile's GEMM has tile + 2 halo + k - 1 rows, padded to kPad: grow the tile to fill
-    // the padding instead of wasting it (the result does not depend on the tile size).
+    // A full tile's products have tile + 2 halo + k - 1 rows, padded to kPad: grow the tile to
+    // fill the padding instead of wasting it.
     const int gemm_rows = padded(tile + 2 * halo + window - 1);
     tile = gemm_rows - 2 * halo - (window - 1);
     const std::vector<Task> tasks = make_tasks(clips, window, tile, halo);
+    const int n = std::min<int>(grid_workers(threads), int(std::max<size_t>(1, tasks.size())));
 
-    int n = threads;
-#ifdef MOGRAPH_GRID_THREADS
-    if (n <= 0) n = int(std::thread::hardware_concurrency());
-    n = std::clamp(n, 1, 8);
-#else
-    n = 1;
-#endif
+    std::vector<Scratch> scratch(n);
+    // With an ordered visitor, finished tiles wait in a ring of slots until their turn.
+    const size_t S = ordered ? 2 * size_t(n) : 0;
+    std::vector<Scratch> slots(S);
+    auto compute = [&](size_t q, int w) {
+        const Task& t = tasks[q];
+        Scratch& s = scratch[w];
+        Scratch& dst = ordered ? slots[q % S] : s;
+        dst.tile.resize(size_t(t.rows) * t.cols);
+        compute_tile(K, F, t, s, dst.tile.data());
+        if (work) work(tile_view(t, dst.tile.data()), t.mirror, w);
+        if (ordered && t.mirror) {
+            dst.mirror.resize(dst.tile.size());
+            transpose(dst.tile.data(), t.rows, t.cols, dst.mirror.data());
+        }
+    };
+    auto visit = [&](size_t q) {
+        const Task& t = tasks[q];
+        ordered(tile_view(t, slots[q % S].tile.data()));
+        if (t.mirror) ordered(mirror_view(t, window, slots[q % S].mirror.data()));
+    };
+    run_tasks(tasks.size(), n, S, compute, ordered ? std::function<void(size_t)>(visit) : nullptr, progress);
     GridStats st;
+    for (const Task& t : tasks) {
+        const int64_t pairs = int64_t(t.crows) * t.ccols;
+        st.pairs += t.mirror ? 2 * pairs : pairs;
+        const double cols = double((t.cols + window - 1 + kPanel - 1) / kPanel * kPanel);
+        st.gemm_flops += 2.0 * (t.rows + window - 1) * cols * (5.0 * F.points);
+    }
+    for (const Scratch& s : scratch) st.gemm_seconds += s.gemm_seconds;
     st.threads = n;
     st.tile = tile;
     st.gemm_rows = gemm_rows;
-    std::vector<Scratch> scratch(n);
-    const size_t T = tasks.size();
-    auto visit_task = [&](size_t q, const std::vector<float>& d) {
-        const Task& t = tasks[q];
-        GridTile g;
-        g.clip_a = t.a;
-        g.clip_b = t.b;
-        g.i0 = t.i0;
-        g.rows = t.rows;
-        g.j0 = t.j0;
-        g.cols = t.cols;
-        g.core_i0 = t.ci0;
-        g.core_rows = t.crows;
-        g.core_j0 = t.cj0;
-        g.core_cols = t.ccols;
-        g.distance = d.data();
-        if (visit) visit(g);
-        st.pairs += int64_t(t.crows) * t.ccols;
-        st.gemm_flops += 2.0 * (t.rows + window - 1) * double(t.cols + window - 1) * (5.0 * F.points);
-        if (progress && (q + 1 == T || (q + 1) % std::max<size_t>(1, T / 200) == 0))
-            progress("grid", double(q + 1) / double(T));
-    };
-    auto compute = [&](size_t q, Scratch& sc, std::vector<float>& d) {
-        const Task& t = tasks[q];
-        if (d.size() < size_t(t.rows) * t.cols) d.resize(size_t(t.rows) * t.cols);
-        compute_tile(F, t, sc, d.data());
-    };
-
-    if (n == 1 || T < 2) {
-        std::vector<float> d;
-        for (size_t q = 0; q < T; ++q) {
-            compute(q, scratch[0], d);
-            visit_task(q, d);
-        }
-    } else {
-#ifdef MOGRAPH_GRID_THREADS
-        // n workers compute tiles in order into a ring of 2n slots; this thread visits them in
-        // order as they complete, so visiting overlaps computing.
-        const size_t S = 2 * size_t(n);
-        std::vector<std::vector<float>> slot(S);
-        std::vector<char> done(T, 0);
-        std::mutex mu;
-        std::condition_variable cv_done, cv_free;
-        size_t next = 0, visited = 0;
-        bool stop = false;
-        std::exception_ptr failure;
-        auto worker = [&](int w) {
-            for (;;) {
-                size_t q;
-                {
-                    std::unique_lock<std::mutex> lock(mu);
-                    if (stop || next >= T) return;
-                    q = next++;
-                    cv_free.wait(lock, [&] { return stop || q < visited + S; });
-                    if (stop) return;
-                }
-                try {
-                    compute(q, scratch[w], slot[q % S]);
-                } catch (...) {
-                    std::lock_guard<std::mutex> lock(mu);
-                    if (!failure) failure = std::current_exception();
-                    stop = true;
-                    cv_done.notify_all();
-                    cv_free.notify_all();
-                    return;
-                }
-                std::lock_guard<std::mutex> lock(mu);
-                done[q] = 1;
-                cv_done.notify_all();
-            }
-        };
-        std::vector<std::thread> pool;
-        for (int w = 0; w < n; ++w) pool.emplace_back(worker, w);
-        try {
-            for (size_t q = 0; q < T; ++q) {
-                {
-                    std::unique_lock<std::mutex> lock(mu);
-                    cv_done.wait(lock, [&] { return stop || done[q]; });
-                    if (!done[q]) break;  // a worker failed
-                }
-                visit_task(q, slot[q % S]);
-                std::lock_guard<std::mutex> lock(mu);
-                visited = q + 1;
-                cv_free.notify_all();
-            }
-        } catch (...) {
-            std::lock_guard<std::mutex> lock(mu);
-            if (!failure) failure = std::current_exception();
-            stop = true;
-            cv_free.notify_all();
-        }
-        {
-            std::lock_guard<std::mutex> lock(mu);
-            stop = true;
-            cv_free.notify_all();
-        }
-        for (auto& th : pool) th.join();
-        if (failure) std::rethrow_exception(failure);
-#endif
-    }
-    for (const Scratch& s : scratch) st.gemm_seconds += s.gemm_seconds;
+    st.tasks = int64_t(tasks.size());
+    st.kernel = K.name;
     st.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     return st;
+}
+
+}  // namespace detail
+
+GridStats for_each_grid_tile(const std::vector<PointClouds>& clips, int window, int tile, const TileVisitor& visit,
+                             const Progress& progress, int halo, int threads) {
+    return detail::run_grid(clips, window, tile, halo, threads, {}, visit, progress);
 }
 
 double window_distance_reference(const PointClouds& a, int i, const PointClouds& b, int j, int window,

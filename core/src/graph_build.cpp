@@ -136,7 +136,7 @@ MotionGraph build_motion_graph(const std::vector<Motion>& input, const GraphPara
     topt.min_gap = params.min_clip_gap_frames;
     TransitionSearch search = find_transitions(clouds, topt, progress);
     report.pairs = search.pairs;
-    report.local_minima = int(search.local_minima.size());
+    report.local_minima = int(search.minima);
     report.selected = int(search.selected.size());
     end_stage("grid");
 
@@ -151,7 +151,7 @@ MotionGraph build_motion_graph(const std::vector<Motion>& input, const GraphPara
         usable.push_back(t);
     }
     if (usable.empty()) {
-        report.message = search.local_minima.empty()
+        report.message = search.minima == 0
             ? (params.threshold > 0 ? "no local minimum of the distance grid is below the threshold " +
                                           std::to_string(params.threshold)
                                     : std::string("the distance grid has no local minimum away from the diagonal"))

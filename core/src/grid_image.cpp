@@ -60,7 +60,9 @@ GridImage render_grid_image(const std::vector<PointClouds>& clips, const Transit
             for (int c = 0; c < t.core_cols; ++c) row[col_pixel[c]] = std::min(row[col_pixel[c]], d[c]);
         }
     };
-    img.search = find_transitions(clips, o, progress, draw);
+    TransitionOptions with_minima = o;  // the picture marks every local minimum
+    with_minima.keep_minima = true;
+    img.search = find_transitions(clips, with_minima, progress, draw);
 
     // Grey: sqrt of the distance over a robust maximum (the 98th percentile), dark = similar.
     std::vector<float> values(pix);

@@ -14,14 +14,18 @@
 //   cross = sum_m H(u_m, v_m) + w (sum_m c_u x c_v - k cA x cB),   H(u,v) = sum_p w (x z' - x' z)
 //   D = SA + SB - 2 sum_m Y(u_m, v_m) - 2 sqrt(dot^2 + cross^2),    Y(u,v) = sum_p w y y'
 // where cA, cB are the windows' mean centroids and SA, SB their centred squared norms. G, H, Y
-// for a tile are three float GEMMs of per-frame features (depth 2P, 2P, P); the window sums along
-// the diagonals and the centroid terms (double) are elementwise. sqrt(dot^2 + cross^2) is the
+// for a tile are float matrix products of per-frame features (5P multiplies per frame pair, one
+// pass); the frame-pair centroid products (double), the window sums along the diagonals and the
+// residual are elementwise. sqrt(dot^2 + cross^2) is the
 // value of the cross term at Eq.1's optimal theta = atan2(cross, dot), so no trig per pair.
 // Accuracy: within 1e-4 of the double per-pair reference, relative to max(D, 1 % of the median D)
-// (tests: walker, CMU BVH and ASF/AMC). Bits: identical for any tile size, halo and thread count
-// on one build; a build with other SIMD (WASM, AVX) sums the float GEMMs in another order, so grid
-// values may differ in the last bits there (find_transitions recomputes the distances and
-// alignments it returns in double, which do not).
+// (tests: walker, CMU BVH and ASF/AMC). Bits: every grid value is the same on every build and
+// target, for any tile size, halo and thread count: the float products are summed by our own
+// kernel in one fixed order (each entry a sequential sum over the points, multiply then add, no
+// FMA) whatever the vector width -- SSE2, AVX2 and AVX-512 (picked at run time; MOGRAPH_SIMD=
+// sse2|avx2|avx512 forces one) and WASM SIMD give the same distances (core/src/grid_kernel.hpp).
+// The grid is symmetric bit for bit (D(a, i, b, j) = D(b, j-k+1, a, i+k-1)), so only the tiles
+// of its upper half are computed; each lower tile is the transpose of an upper one.
 #pragma once
 #include <cstdint>
 #include <functional>
@@ -55,14 +59,20 @@ struct GridStats {
     int threads = 1;
     int tile = 0;             // the tile edge used: the one asked for, grown to fill the GEMM padding
     int gemm_rows = 0;        // rows (= columns) of a full tile's GEMMs
+    int64_t tasks = 0;        // tiles computed (the upper half); a lower tile is its transpose
+    const char* kernel = "";  // the kernel variant used: "sse2", "avx2", "avx512", "wasm", ...
 };
 
-// Visit every tile of the grid of all clips against all clips (pairs (a, b) in order, then row
-// tiles, then column tiles), calling `visit` on the calling thread in that order. Tiles are
-// computed by `threads` workers (0 = hardware concurrency, at most 8; the WASM build without
-// pthreads uses 1); the distances do not depend on the thread count, the tile size or the halo.
-// The tile edge is grown so a full tile's GEMM dimension is a whole number of kernel panels. Memory: O(points x frames)
-// features plus O(threads x tile^2) per-tile buffers. Validates with check_clips (InputError).
+// Visit every tile of the grid of all clips against all clips, calling `visit` on the calling
+// thread. Order: tiles of the upper half, i.e. clip pairs a <= b in order, then row tiles, then
+// column tiles (from the diagonal tile on when a == b); each is followed by its transposed tile
+// of pair (b, a) (which shares the tile bounds, swapped) unless it is a diagonal tile. So every
+// tile of the grid comes exactly once. Tiles are computed by `threads` workers (0 = hardware
+// concurrency, at most 8; the WASM build without pthreads uses 1; the calling thread is one of
+// them); the distances do not depend on the thread count, the tile size or the halo. The tile
+// edge is grown so a full tile's product dimension is a multiple of 16. Memory: O(points x frames)
+// features plus O(threads x tile^2) per-tile buffers. Validates with check_clips (InputError);
+// MOGRAPH_SIMD naming a kernel this CPU does not run is an InputError too.
 GridStats for_each_grid_tile(const std::vector<PointClouds>& clips, int window, int tile, const TileVisitor& visit,
                              const Progress& progress = {}, int halo = 0, int threads = 0);
 

@@ -16,7 +16,7 @@ namespace mograph {
 // clip b's frames [frame_b - k + 1, frame_b] (distance_grid.hpp).
 struct Transition {
     int clip_a = 0, frame_a = 0, clip_b = 0, frame_b = 0;
-    double distance = 0;  // local_minima: the grid's value; selected: recomputed in double (reference)
+    double distance = 0;  // local_minima: the grid's (float) value; selected: recomputed in double (reference)
     PlanarTransform align;  // maps clip b's window onto clip a's (Eq.1); set for `selected` only
 };
 
@@ -27,14 +27,21 @@ struct TransitionOptions {
     int min_gap = 0;         // same-clip pairs whose windows start closer than this are trivial; 0 = window
     int tile = 256;          // grid tile edge (memory O(N * tile)); does not change the result
     int threads = 0;         // grid workers (0 = hardware); does not change the result
+    bool keep_minima = false;  // also list every local minimum (TransitionSearch::local_minima): memory O(minima)
+    // Candidates kept while the grid streams: 0 = automatic (about 4x the selection so far, at least 2^20).
+    // When the selection turns out to need more than were kept, a second grid pass finds them; the
+    // result is the same either way (tests use a small budget to force that pass).
+    int64_t max_candidates = 0;
 };
 
 struct TransitionSearch {
-    std::vector<Transition> local_minima;  // every non-trivial local minimum (below the threshold, if any)
-    std::vector<Transition> selected;      // the best ceil(ratio * count) of them
+    int64_t minima = 0;                    // non-trivial local minima (below the threshold, if any)
+    std::vector<Transition> local_minima;  // all of them, with options.keep_minima only (else empty)
+    std::vector<Transition> selected;      // the best ceil(ratio * minima) of them
     int64_t pairs = 0;                     // grid entries visited
+    int grid_passes = 1;                   // 2 when the candidates kept did not cover the selection
     double seconds = 0;
-    GridStats grid;
+    GridStats grid;                        // of the first pass
 };
 
 // Local minimum: an entry smaller than each of its (up to) 8 neighbours inside the same clip-pair
@@ -46,7 +53,13 @@ struct TransitionSearch {
 // frame_a, clip_b, frame_b). Both lists are sorted by (clip_a, frame_a, clip_b, frame_b).
 // Throws InputError on bad clips (check_clips) or options; finding no local minimum below the
 // threshold is not an error: the lists are empty.
-// `also`, if given, sees every grid tile too (with its one-entry halo), e.g. to draw the grid.
+// How: the grid streams tile by tile (for_each_grid_tile); the workers find each tile's local
+// minima (the tile's halo holds the neighbours) and hand them to a bounded candidate store that
+// keeps only the smallest ones (memory O(threads x tile^2 + frames x points + selected)); the
+// selected ones are then recomputed in double on the workers.
+// `also`, if given, sees every grid tile too (with its one-entry halo), e.g. to draw the grid: on
+// the calling thread, in for_each_grid_tile's order, exactly as for_each_grid_tile calls `visit`
+// (with a second grid pass, only the first pass is shown to it).
 TransitionSearch find_transitions(const std::vector<PointClouds>& clips, const TransitionOptions& options,
                                   const Progress& progress = {}, const TileVisitor& also = {});
 
