@@ -117,3 +117,10 @@ foreach(src ${MOGRAPH_BENCH_SOURCES})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE mograph_core Threads::Threads)
 endforeach()
+# bench_grid's baseline: Eigen's GEMM built for this very CPU, in its own file (its Eigen namespace
+# is renamed there, so nothing built with these flags leaks into the rest of the program).
+target_sources(bench_grid PRIVATE bench/native_peak.cpp)
+set_source_files_properties(bench/native_peak.cpp PROPERTIES COMPILE_OPTIONS "-march=native")
+# Fingerprints of the grid and transition search from raw files, for the WASM comparison (tests/js).
+add_executable(grid_digest bench/grid_digest.cpp)
+target_link_libraries(grid_digest PRIVATE mograph_core Threads::Threads)

@@ -1,8 +1,12 @@
 // Distance-grid benchmark (plain program; prints figures and ratios, asserts nothing):
-//  1. our grid's GFLOP/s against Eigen float GEMMs of the same shapes, same thread count, same run;
-//  2. speed-up over the per-pair reference loop (timed on a sample of pairs, extrapolated);
-//  3. a scale sweep of the whole transition search on the built-in walker (each size in a child
-//     process, so its peak memory is its own).
+//  1. the machine's peak: Eigen's float GEMM (2048^3) built with -march=native (native_peak.cpp),
+//     on 1 and on N threads;
+//  2. each grid kernel variant this CPU runs (SSE2, AVX2, AVX-512): the grid of a 4000-frame
+//     walker, its products' rate and the whole grid's, as a fraction of that peak;
+//  3. our grid against Eigen GEMMs of the same shapes built like the core (same run, same threads);
+//  4. speed-up over the per-pair reference loop (timed on a sample of pairs, extrapolated);
+//  5. the whole transition search on the walker at growing sizes, each in a child process (so its
+//     peak memory is its own), on N threads, and the largest also on 1 thread.
 // Usage: bench_grid [largest N (default 50000)] [threads (default 2)]
 #include <Eigen/Core>
 #include <chrono>
@@ -16,10 +20,14 @@
 #include <unistd.h>
 #include <vector>
 
+#include "../core/src/grid_kernel.hpp"
 #include "mograph/distance_grid.hpp"
 #include "mograph/point_clouds.hpp"
 #include "mograph/synthetic.hpp"
 #include "mograph/transitions.hpp"
+
+float native_sgemm(int n, int reps);  // native_peak.cpp
+const char* native_simd();
 
 using namespace mograph;
 using Clock = std::chrono::steady_clock;
@@ -70,41 +78,134 @@ Timing best_of(int reps, F&& f) {
     return t;
 }
 
-// Eigen GEMMs of the grid's tile shapes, n x 2P times 2P x n twice and depth P once (n = rows of a
-// full tile's GEMMs),
-// `reps` times on each of `threads` threads. Returns the flops done.
-double eigen_gemms(int n, int P, int threads, int reps) {
+// f(thread) on `threads` threads at once.
+template <class F>
+void on_threads(int threads, F&& f) {
     std::vector<std::thread> pool;
-    for (int t = 0; t < threads; ++t)
-        pool.emplace_back([&] {
-            RowMat A = RowMat::Random(n, 2 * P), B = RowMat::Random(n, 2 * P), C = RowMat::Random(n, 2 * P);
-            RowMat Ay = RowMat::Random(n, P), By = RowMat::Random(n, P);
-            RowMat G(n, n), H(n, n), Y(n, n);
-            for (int r = 0; r < reps; ++r) {
-                G.noalias() = A * B.transpose();
-                H.noalias() = A * C.transpose();
-                Y.noalias() = Ay * By.transpose();
-            }
-            if (G(0, 0) + H(0, 0) + Y(0, 0) == 12345.f) std::printf(" ");  // keep the work
-        });
+    for (int t = 0; t < threads; ++t) pool.emplace_back([&f, t] { f(t); });
     for (auto& th : pool) th.join();
+}
+
+// GFLOP/s of the -march=native Eigen GEMM, 2048^3 on each of `threads` threads.
+double native_peak(int threads) {
+    const int n = 2048, reps = 3;
+    float sink = 0;
+    const Timing t = best_of(2, [&] { on_threads(threads, [&](int) { sink += native_sgemm(n, reps); }); });
+    if (sink == 12345.f) std::printf(" ");
+    return double(threads) * reps * 2.0 * n * n * n / t.wall / 1e9;
+}
+
+// Eigen GEMMs of the grid's tile shapes as the core builds them (n x 2P times 2P x n twice and
+// depth P once), `reps` times on each of `threads` threads. Returns the flops done.
+double eigen_gemms(int n, int P, int threads, int reps) {
+    on_threads(threads, [&](int) {
+        RowMat A = RowMat::Random(n, 2 * P), B = RowMat::Random(n, 2 * P), C = RowMat::Random(n, 2 * P);
+        RowMat Ay = RowMat::Random(n, P), By = RowMat::Random(n, P);
+        RowMat G(n, n), H(n, n), Y(n, n);
+        for (int r = 0; r < reps; ++r) {
+            G.noalias() = A * B.transpose();
+            H.noalias() = A * C.transpose();
+            Y.noalias() = Ay * By.transpose();
+        }
+        if (G(0, 0) + H(0, 0) + Y(0, 0) == 12345.f) std::printf(" ");  // keep the work
+    });
     return double(threads) * reps * 2.0 * n * n * 5.0 * P;
 }
 
-void sweep_one(int frames, int threads) {
-    const auto t0 = Clock::now();
-    const PointClouds pc = walker_points(frames);
-    const double t_walker = seconds_since(t0);
-    TransitionOptions opt;
-    opt.threads = threads;
-    const double cpu0 = cpu_seconds();
-    const TransitionSearch s = find_transitions({pc}, opt);
-    const double cpu = cpu_seconds() - cpu0;
-    std::printf("  N = %6d frames: %7.2f s wall (%7.2f s CPU, grid %6.2f s at %5.1f GFLOP/s), peak memory %6.1f MB, "
-                "%lld pairs, %zu local minima, %zu selected (walker made in %.2f s)\n",
-                frames, s.seconds, cpu, s.grid.seconds, s.grid.gemm_flops / s.grid.seconds / 1e9, vm_hwm_kb() / 1024.0,
-                (long long)s.pairs, s.local_minima.size(), s.selected.size(), t_walker);
-    std::fflush(stdout);
+// 2. Every variant on the same grid, 1 and N threads.
+void variants(const PointClouds& pc, int k, int tile, int threads, const double peak[2]) {
+    int n = 0;
+    const gridk::Kernel* const* all = gridk::compiled_kernels(&n);
+    for (int v = 0; v < n; ++v) {
+        if (!gridk::cpu_runs(*all[v])) continue;
+        setenv("MOGRAPH_SIMD", all[v]->name, 1);
+        for (int ti = 0; ti < 2; ++ti) {
+            const int th = ti == 0 ? 1 : threads;
+            GridStats st;
+            const Timing t = best_of(3, [&] { st = for_each_grid_tile({pc}, k, tile, {}, {}, 1, th); });
+            const double products = st.gemm_flops / st.gemm_seconds * th / 1e9, whole = st.gemm_flops / t.wall / 1e9;
+            std::printf("[kernel] %-6s %d thread(s): grid %.3f s; products %.1f GFLOP/s (%.0f%% of the native peak), "
+                        "whole grid %.1f GFLOP/s (%.0f%%), %.2f G window pairs/s\n",
+                        st.kernel, th, t.wall, products, 100 * products / peak[ti], whole, 100 * whole / peak[ti],
+                        double(st.pairs) / t.wall / 1e9);
+        }
+    }
+    unsetenv("MOGRAPH_SIMD");
+}
+
+// 3. Our grid (products + window sums + centroid terms + Eq.1 residual, upper half only) against
+//    Eigen doing only the GEMMs of the same shapes for every tile of the whole grid.
+void against_eigen(const PointClouds& pc, int k, int tile, int threads) {
+    const int P = pc.points;
+    for (int th : {1, threads}) {
+        GridStats st;
+        const Timing ours = best_of(3, [&] { st = for_each_grid_tile({pc}, k, tile, {}, {}, 1, th); });
+        const int tiles = int(2 * st.tasks - (pc.frames - k + st.tile) / st.tile);  // upper + mirrored
+        const int reps = std::max(1, tiles / th);
+        double flops = 0;
+        const Timing eig = best_of(3, [&] { flops = eigen_gemms(st.gemm_rows, P, th, reps); });
+        std::printf("[eigen] %d thread(s): our grid %.3f s (%s); Eigen GEMMs (baseline build) for its %d tiles "
+                    "(%d x %d x %d, ...) %.3f s -> ours %.2fx faster\n",
+                    th, ours.wall, st.kernel, tiles, st.gemm_rows, 2 * P, st.gemm_rows, eig.wall * tiles / (reps * th),
+                    eig.wall * tiles / (reps * th) / ours.wall);
+        (void)flops;
+    }
+}
+
+// 4. Per-pair reference loop on a sample of pairs, extrapolated to the whole grid.
+void against_reference(const PointClouds& pc, int k, int tile, int threads) {
+    const int rows = pc.frames - k + 1;
+    const int sample = 20000;
+    double sink = 0;
+    const Timing ref = best_of(1, [&] {
+        for (int n = 0; n < sample; ++n) {
+            const int i = int((n * 7919LL) % rows), j = k - 1 + int((n * 104729LL) % rows);
+            sink += window_distance_reference(pc, i, pc, j, k);
+        }
+    });
+    const double ref_total = ref.wall / sample * double(rows) * rows;
+    const Timing g1 = best_of(2, [&] { for_each_grid_tile({pc}, k, tile, {}, {}, 1, 1); });
+    const Timing gn = best_of(2, [&] { for_each_grid_tile({pc}, k, tile, {}, {}, 1, threads); });
+    std::printf("[reference] %.2f us per pair -> %.1f s for the %d x %d grid (extrapolated from %d pairs; sum %.3g)\n",
+                ref.wall / sample * 1e6, ref_total, rows, rows, sample, sink);
+    std::printf("[reference] grid %.3f s on 1 thread: %.0fx faster; %.3f s on %d threads: %.0fx faster\n", g1.wall,
+                ref_total / g1.wall, gn.wall, threads, ref_total / gn.wall);
+}
+
+struct SweepResult {
+    double wall = 0, grid = 0, flops = 0, peak_mb = 0;
+};
+
+// One find_transitions in a child process; its figures come back through a pipe.
+SweepResult sweep_one(int frames, int threads, double peak) {
+    int fd[2];
+    if (pipe(fd) != 0) return {};
+    const pid_t pid = fork();
+    if (pid == 0) {
+        close(fd[0]);
+        const PointClouds pc = walker_points(frames);
+        TransitionOptions opt;
+        opt.threads = threads;
+        const double cpu0 = cpu_seconds();
+        const TransitionSearch s = find_transitions({pc}, opt);
+        const double cpu = cpu_seconds() - cpu0;
+        const SweepResult r{s.seconds, s.grid.seconds, s.grid.gemm_flops, vm_hwm_kb() / 1024.0};
+        std::printf("  N = %6d, %d thread(s): %6.2f s wall (%6.2f s CPU; grid %6.2f s, %5.1f GFLOP/s = %.0f%% of the "
+                    "native peak; %s), peak memory %6.1f MB, %lld pairs, %lld local minima, %zu selected%s\n",
+                    frames, threads, s.seconds, cpu, s.grid.seconds, s.grid.gemm_flops / s.grid.seconds / 1e9,
+                    100 * s.grid.gemm_flops / s.grid.seconds / 1e9 / peak, s.grid.kernel, r.peak_mb,
+                    (long long)s.pairs, (long long)s.minima, s.selected.size(), s.grid_passes > 1 ? " (2 passes)" : "");
+        std::fflush(stdout);
+        if (write(fd[1], &r, sizeof r) != ssize_t(sizeof r)) _exit(1);
+        _exit(0);
+    }
+    close(fd[1]);
+    SweepResult r;
+    if (read(fd[0], &r, sizeof r) != ssize_t(sizeof r)) std::printf("  N = %d: child failed\n", frames);
+    close(fd[0]);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    return r;
 }
 
 }  // namespace
@@ -113,67 +214,31 @@ int main(int argc, char** argv) {
     const int largest = argc > 1 ? std::atoi(argv[1]) : 50000;
     const int threads = argc > 2 ? std::atoi(argv[2]) : 2;
     const int k = 10, tile = 256;
-    std::printf("bench_grid: window %d, tile %d, %d threads, %u hardware threads\n", k, tile, threads,
-                std::thread::hardware_concurrency());
-
-    // 1. GEMM rate: our whole grid (GEMMs + window sums + centroid terms + Eq.1 residual) in GEMM
-    //    flops per second, against Eigen doing only the GEMMs of the same shapes.
-    const PointClouds pc = walker_points(4000);
-    const int P = pc.points;
-    for (int th : {1, threads}) {
-        GridStats st;
-        const Timing ours = best_of(3, [&] { st = for_each_grid_tile({pc}, k, tile, [](const GridTile&) {}, {}, 1, th); });
-        // as many Eigen GEMMs as the grid has tiles, so both do the same flops
-        const int reps = std::max(1, int(st.gemm_flops / eigen_gemms(st.gemm_rows, P, 1, 1) / th));
-        double flops = 0;
-        const Timing eig = best_of(3, [&] { flops = eigen_gemms(st.gemm_rows, P, th, reps); });
-        if (th == 1) std::printf("[gemm] tile %d -> GEMMs of %d x %d x %d and %d x %d x %d\n", st.tile, st.gemm_rows, 2 * P,
-                                 st.gemm_rows, st.gemm_rows, P, st.gemm_rows);
-        std::printf("[gemm] %d thread(s): grid %.1f GFLOP/s wall, %.1f per CPU-second (%lld pairs in %.2f s); "
-                    "Eigen GEMMs of the same shapes %.1f GFLOP/s wall, %.1f per CPU-second -> ratio %.0f%% (wall), "
-                    "%.0f%% (CPU)\n",
-                    th, st.gemm_flops / ours.wall / 1e9, st.gemm_flops / ours.cpu / 1e9, (long long)st.pairs, ours.wall,
-                    flops / eig.wall / 1e9, flops / eig.cpu / 1e9, 100 * (st.gemm_flops / ours.wall) / (flops / eig.wall),
-                    100 * (st.gemm_flops / ours.cpu) / (flops / eig.cpu));
-    }
-
-    // 2. Per-pair reference loop on a sample of pairs, extrapolated to the whole grid.
-    {
-        const int rows = pc.frames - k + 1;
-        const int sample = 20000;
-        double sink = 0;
-        const Timing ref = best_of(1, [&] {
-            for (int n = 0; n < sample; ++n) {
-                const int i = int((n * 7919LL) % rows), j = k - 1 + int((n * 104729LL) % rows);
-                sink += window_distance_reference(pc, i, pc, j, k);
-            }
-        });
-        const double per_pair = ref.wall / sample;
-        const double ref_total = per_pair * double(rows) * rows;
-        const double ref_total_cpu = ref.cpu / sample * double(rows) * rows;
-        const Timing g1 = best_of(2, [&] { for_each_grid_tile({pc}, k, tile, [](const GridTile&) {}, {}, 1, 1); });
-        const Timing gn = best_of(2, [&] { for_each_grid_tile({pc}, k, tile, [](const GridTile&) {}, {}, 1, threads); });
-        std::printf("[reference] %.2f us per pair -> %.1f s for the %d x %d grid (extrapolated from %d pairs; sum %.3g)\n",
-                    per_pair * 1e6, ref_total, rows, rows, sample, sink);
-        std::printf("[reference] grid %.2f s on 1 thread: %.0fx faster (%.0fx per CPU-second); %.2f s on %d threads: "
-                    "%.0fx faster\n",
-                    g1.wall, ref_total / g1.wall, ref_total_cpu / g1.cpu, gn.wall, threads, ref_total / gn.wall);
-    }
-
-    // 3. Scale sweep, each size in its own process.
-    std::printf("[sweep] find_transitions on the walker (ratio 0.2), %d threads:\n", threads);
+    std::printf("bench_grid: window %d, tile %d, %d threads, %u hardware threads, kernel %s unless forced\n", k, tile,
+                threads, std::thread::hardware_concurrency(), gridk::select_kernel().name);
+    const double peak[2] = {native_peak(1), native_peak(threads)};
+    std::printf("[peak] Eigen float GEMM 2048^3 built with -march=native (%s): %.1f GFLOP/s on 1 thread, %.1f on %d\n",
+                native_simd(), peak[0], peak[1], threads);
     std::fflush(stdout);
-    for (int n : {1000, 5000, 20000, 50000}) {
+
+    const PointClouds pc = walker_points(4000);
+    variants(pc, k, tile, threads, peak);
+    against_eigen(pc, k, tile, threads);
+    against_reference(pc, k, tile, threads);
+
+    std::printf("[sweep] find_transitions on the walker (ratio 0.2):\n");
+    std::fflush(stdout);
+    SweepResult last;
+    int n_last = 0;
+    for (int n : {1000, 5000, 20000, 50000, 100000}) {
         if (n > largest) break;
-        const pid_t pid = fork();
-        if (pid == 0) {
-            sweep_one(n, threads);
-            std::fflush(stdout);
-            _exit(0);
-        }
-        int status = 0;
-        waitpid(pid, &status, 0);
-        if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) std::printf("  N = %d: child failed\n", n);
+        last = sweep_one(n, threads, peak[1]);
+        n_last = n;
+    }
+    if (n_last > 0 && threads > 1) {
+        const SweepResult one = sweep_one(n_last, 1, peak[0]);
+        std::printf("[scaling] N = %d: %d threads %.2f s, 1 thread %.2f s -> %.2fx faster (grid alone %.2fx)\n", n_last,
+                    threads, last.wall, one.wall, one.wall / last.wall, one.grid / last.grid);
     }
     return 0;
 }
