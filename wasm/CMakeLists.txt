@@ -21,3 +21,39 @@ add_custom_command(TARGET mograph_wasm POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE_DIR:mograph_wasm>/mograph.mjs
           $<TARGET_FILE_DIR:mograph_wasm>/mograph.wasm ${CMAKE_SOURCE_DIR}/web/wasm/
   COMMENT "web/wasm/mograph.{mjs,wasm}")
+
+# The threaded module (web/wasm/mograph-mt.{mjs,wasm,worker.js}): the same bindings over a core
+# built with -pthread (every object of a threaded link needs it, so the core is built twice). The
+# grid spreads its tiles over min(8, navigator.hardwareConcurrency) workers, pre-started in a pool so
+# that blocking joins work; the page must be cross-origin isolated (COOP/COEP) to run it.
+option(MOGRAPH_WASM_THREADS "also build the -pthread module mograph-mt" ON)
+if(MOGRAPH_WASM_THREADS)
+  add_library(mograph_core_mt STATIC ${MOGRAPH_CORE_SOURCES})
+  target_include_directories(mograph_core_mt PUBLIC ${CMAKE_SOURCE_DIR}/core/include)
+  target_include_directories(mograph_core_mt SYSTEM PRIVATE /usr/include/stb)
+  target_link_libraries(mograph_core_mt PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+  target_compile_definitions(mograph_core_mt PUBLIC EIGEN_MPL2_ONLY)
+  target_compile_options(mograph_core_mt PRIVATE -Wall -Wextra ${MOGRAPH_WASM_EH} -pthread)
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/core/src/grid_kernel_wasm.cpp
+    PROPERTIES COMPILE_OPTIONS "${MOGRAPH_KERNEL_FLAGS}")
+  set(MOGRAPH_POOL "typeof navigator!='undefined'&&navigator.hardwareConcurrency?Math.min(8,navigator.hardwareConcurrency):typeof require=='function'?Math.min(8,require('os').cpus().length):4")
+  add_executable(mograph_wasm_mt bindings.cpp)
+  target_link_libraries(mograph_wasm_mt PRIVATE mograph_core_mt)
+  target_compile_options(mograph_wasm_mt PRIVATE ${MOGRAPH_WASM_EH} -Wall -Wextra -pthread)
+  target_link_options(mograph_wasm_mt PRIVATE ${MOGRAPH_WASM_EH} --bind -O3 -pthread
+    "-sPTHREAD_POOL_SIZE=${MOGRAPH_POOL}"
+    -sMODULARIZE=1 -sEXPORT_ES6=1 -sEXPORT_NAME=createMograph
+    -sENVIRONMENT=web,worker,node -sALLOW_MEMORY_GROWTH=1 -sMAXIMUM_MEMORY=2GB
+    -sINITIAL_MEMORY=64MB)
+  set_target_properties(mograph_wasm_mt PROPERTIES OUTPUT_NAME mograph-mt SUFFIX ".mjs")
+  # The pool's worker script is CommonJS; the repository's package.json says "type": "module", so
+  # node needs this beside it to load the workers (browsers load it as a classic worker anyway).
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/package.json "{ \"type\": \"commonjs\" }\n")
+  add_custom_command(TARGET mograph_wasm_mt POST_BUILD
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_SOURCE_DIR}/web/wasm
+    COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE_DIR:mograph_wasm_mt>/mograph-mt.mjs
+            $<TARGET_FILE_DIR:mograph_wasm_mt>/mograph-mt.wasm
+            $<TARGET_FILE_DIR:mograph_wasm_mt>/mograph-mt.worker.js ${CMAKE_CURRENT_BINARY_DIR}/package.json
+            ${CMAKE_SOURCE_DIR}/web/wasm/
+    COMMENT "web/wasm/mograph-mt.{mjs,wasm,worker.js}")
+endif()

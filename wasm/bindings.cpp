@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "mograph/error.hpp"
+#include "mograph/grid_digest.hpp"
 #include "mograph/session.hpp"
 
 using emscripten::val;
@@ -114,6 +115,15 @@ public:
             return o;
         });
     }
+    // Grid and transition fingerprints of the loaded motions (core/grid_digest.hpp), to compare
+    // with the native build and to time the grid; request {threads, tiles, graph, repeat, walker_frames}.
+    val gridDigest(const std::string& request) {
+        return guarded([&] {
+            std::vector<mograph::Motion> m;
+            for (int i = 0; i < s_.motion_count(); ++i) m.push_back(s_.motion(i));
+            return json_val(mograph::grid_digest_json(m, parse(request)));
+        });
+    }
     val graphSummary() { return guarded([&] { return json_val(s_.graph_summary()); }); }
     val graphView() { return guarded([&] { return json_val(s_.graph_view_json()); }); }
     val graphJson() { return guarded([&] { return val(s_.graph_json()); }); }
@@ -183,6 +193,7 @@ EMSCRIPTEN_BINDINGS(mograph) {
         .function("valueIteration", &JsSession::valueIteration)
         .function("buildGraph", &JsSession::buildGraph)
         .function("gridImage", &JsSession::gridImage)
+        .function("gridDigest", &JsSession::gridDigest)
         .function("graphSummary", &JsSession::graphSummary)
         .function("graphView", &JsSession::graphView)
         .function("graphJson", &JsSession::graphJson)

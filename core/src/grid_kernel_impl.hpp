@@ -24,11 +24,14 @@ inline VF load(const float* p) {
 inline void store(float* p, VF v) { __builtin_memcpy(p, &v, sizeof v); }
 inline VF zero() { return VF{}; }
 
-#ifndef MOGRAPH_GRIDK_CUSTOM_BLOCK
+#ifdef MOGRAPH_GRIDK_CUSTOM_BLOCK  // defined by the including file, after this one
+template <int R, int V>
+void block(const float* __restrict a, int P, const float* __restrict b, float* G, float* H, float* Y, size_t ld);
+#else
 // R rows x V vectors of columns (V * kLanes columns starting at b) over all P points. Each output
 // is sum_p of one term, added in order from 0, exactly as the scalar formula in grid_kernel.hpp.
 template <int R, int V>
-inline void block(const float* __restrict a, int P, const float* __restrict b, float* G, float* H, float* Y,
+void block(const float* __restrict a, int P, const float* __restrict b, float* G, float* H, float* Y,
                   size_t ld) {
     VF g[R][V], h[R][V], y[R][V];
     for (int r = 0; r < R; ++r)

@@ -1,0 +1,86 @@
+// The distance grid and the transition search give the same bits natively and in WASM, computed
+// from the raw files in both builds: every tile's distances and the selected transitions (indices,
+// double distances, alignments), hashed (core/grid_digest.hpp). Native: every kernel variant this
+// CPU runs, forced with MOGRAPH_SIMD (build/release/grid_digest). WASM: the single-threaded module,
+// and the threaded one (mograph-mt) on 1 and on N threads.
+import { test, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { spawnSync } from 'node:child_process';
+import { existsSync, readFileSync, readdirSync } from 'node:fs';
+import { cpus } from 'node:os';
+import { join, resolve } from 'node:path';
+import { loadWasm, ok, mocap, repoRoot } from './load-wasm.mjs';
+
+const nativeTool = process.env.MOGRAPH_GRID_DIGEST ?? resolve(repoRoot, 'build/release/grid_digest');
+const mtUrl = new URL('../../web/wasm/mograph-mt.mjs', import.meta.url);
+const request = JSON.stringify({ threads: 1, tiles: true });
+const N = Math.max(2, Math.min(8, cpus().length));
+
+// The fields that must agree; `graph` (graph_to_binary) also depends on the blend and quaternion
+// code, which this test does not cover: it is printed, not compared.
+const compared = (d) => ({ tiles: d.tiles, transitions: d.transitions, minima: d.minima, selected: d.selected, pairs: d.pairs, frames: d.frames });
+
+function native(variant, files) {
+  const r = spawnSync(nativeTool, [request, ...files], { encoding: 'utf8', env: { ...process.env, MOGRAPH_SIMD: variant } });
+  if (r.status === 2 && /does not run that kernel|is not a grid kernel/.test(r.stderr)) return null;  // not on this CPU
+  assert.equal(r.status, 0, `${nativeTool} failed: ${r.stderr}`);
+  return JSON.parse(r.stdout);
+}
+
+function wasm(M, files, threads) {
+  const s = new M.Session();
+  try {
+    if (files.length) {
+      for (const f of files) s.addFile(f.split('/').pop(), readFileSync(f));
+      ok(s.loadStaged(''));
+    } else ok(s.loadWalker());
+    return ok(s.gridDigest(JSON.stringify({ threads, tiles: true })));
+  } finally {
+    s.delete();
+  }
+}
+
+const single = await loadWasm();
+const threaded = existsSync(mtUrl) ? await loadWasm(mtUrl) : null;
+after(() => threaded?.PThread?.terminateAllThreads());
+
+function expectSameBits(t, files) {
+  assert.ok(existsSync(nativeTool), `native grid_digest not built: ${nativeTool} (cmake --build --preset release)`);
+  const runs = [];
+  for (const v of ['sse2', 'avx2', 'avx512']) {
+    const d = native(v, files);
+    if (d) runs.push({ name: `native ${v}`, d });
+  }
+  assert.ok(runs.length >= 1, 'no native variant ran');
+  runs.push({ name: 'wasm', d: wasm(single, files, 1) });
+  assert.ok(threaded, `threaded module missing: ${mtUrl.pathname} (MOGRAPH_WASM_THREADS)`);
+  runs.push({ name: 'wasm-mt 1 thread', d: wasm(threaded, files, 1) });
+  runs.push({ name: `wasm-mt ${N} threads`, d: wasm(threaded, files, N) });
+  for (const { name, d } of runs)
+    t.diagnostic(`${name.padEnd(18)} kernel ${d.kernel}, ${d.threads} thread(s): tiles ${d.tiles}, selected ${d.transitions}, ` +
+      `${d.minima} minima, ${d.selected} selected, graph ${d.graph || '-'}`);
+  assert.ok(runs[0].d.minima > 10 && runs[0].d.tiles.length === 16);
+  for (const { name, d } of runs.slice(1)) assert.deepEqual(compared(d), compared(runs[0].d), `${name} vs ${runs[0].name}`);
+  assert.equal(runs.at(-1).d.threads, N);
+  assert.equal(runs.at(-2).d.threads, 1);
+}
+
+test('walker: same grid and transition bits natively (every variant) and in WASM (1 and N threads)', (t) => {
+  expectSameBits(t, []);
+});
+
+test('CMU subject 16 (ASF + all AMC): same bits natively and in WASM', (t) => {
+  const asf = mocap(t, 'cmu/asf_amc/16.asf');
+  if (!asf) return;
+  const dir = join(asf, '..');
+  const amcs = readdirSync(dir).filter((f) => f.startsWith('16_') && f.endsWith('.amc')).sort().map((f) => join(dir, f));
+  assert.ok(amcs.length >= 10);
+  expectSameBits(t, [asf, ...amcs]);
+});
+
+test('CMU BVH 07_01 + 08_02: same bits natively and in WASM', (t) => {
+  const a = mocap(t, 'cmu/bvh/07_01.bvh');
+  const b = a && mocap(t, 'cmu/bvh/08_02.bvh');
+  if (!b) return;
+  expectSameBits(t, [a, b]);
+});
