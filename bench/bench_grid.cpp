@@ -26,7 +26,7 @@
 #include "mograph/synthetic.hpp"
 #include "mograph/transitions.hpp"
 
-float native_sgemm(int n, int reps);  // native_peak.cpp
+double native_sgemm_seconds(int n, int reps, float* sink);  // native_peak.cpp
 const char* native_simd();
 
 using namespace mograph;
@@ -86,13 +86,17 @@ void on_threads(int threads, F&& f) {
     for (auto& th : pool) th.join();
 }
 
-// GFLOP/s of the -march=native Eigen GEMM, 2048^3 on each of `threads` threads.
+// GFLOP/s of the -march=native Eigen GEMM, 2048^3 on each of `threads` threads at once (each
+// thread's best product; they run side by side).
 double native_peak(int threads) {
-    const int n = 2048, reps = 3;
-    float sink = 0;
-    const Timing t = best_of(2, [&] { on_threads(threads, [&](int) { sink += native_sgemm(n, reps); }); });
-    if (sink == 12345.f) std::printf(" ");
-    return double(threads) * reps * 2.0 * n * n * n / t.wall / 1e9;
+    const int n = 2048;
+    std::vector<double> best(static_cast<size_t>(threads));
+    std::vector<float> sink(static_cast<size_t>(threads));
+    on_threads(threads, [&](int t) { best[size_t(t)] = native_sgemm_seconds(n, 5, &sink[size_t(t)]); });
+    double gflops = 0;
+    for (double b : best) gflops += 2.0 * n * n * n / b / 1e9;
+    if (sink[0] == 12345.f) std::printf(" ");
+    return gflops;
 }
 
 // Eigen GEMMs of the grid's tile shapes as the core builds them (n x 2P times 2P x n twice and

@@ -180,6 +180,7 @@ struct Scratch {
     std::vector<float> G, H, Y;          // strip x ld frame products
     std::vector<double> Qd, Qc;          // strip x cols centroid sums, and the row above the strip
     std::vector<double> qd_above, qc_above;
+    std::vector<double> first_d, first_c, next_d, next_c;  // the first row's chains
     std::vector<float> gw, hw, yw;       // window sums of one row chunk
     std::vector<float> tile, mirror;     // the distances of the tile and of its transpose
     double gemm_seconds = 0;
@@ -219,6 +220,30 @@ struct CentroidSums {
     }
 };
 
+// The tile's first row i (columns v0 .. v0+C-1): the sums Q.canonical gives, but for all columns
+// c >= i at once: their chains start together at the anchor row, shifted left by i % kAnchor, and
+// step down together (the kernel's rows, with the pointers shifted so the column stays fixed).
+void first_row_centroids(const gridk::Kernel& K, const CentroidSums& Q, Scratch& s, int i, int v0, int C, double* qd,
+                         double* qc) {
+    const int k = Q.k, x0 = std::clamp(i - v0, 0, C), n = C - x0, back = i % kAnchor, ia = i - back;
+    for (int x = 0; x < x0; ++x) Q.canonical(i, v0 + x, qd[x], qc[x]);  // columns c < i (rare)
+    if (n == 0) return;
+    for (auto* v : {&s.first_d, &s.first_c, &s.next_d, &s.next_c}) v->resize(size_t(n) + 1);
+    double *od = s.first_d.data() + 1, *oc = s.first_c.data() + 1;  // one slot before each row
+    const int b0 = v0 + x0 - back;  // the chains' first columns, at the anchor row
+    K.centroid_direct_row(k, Q.A.cx.data() + ia, Q.A.cz.data() + ia, Q.B.cx.data() + b0, Q.B.cz.data() + b0, n, od, oc);
+    for (int t = 1; t <= back; ++t) {
+        K.centroid_step_row(k, Q.A.cx.data() + ia + t, Q.A.cz.data() + ia + t, Q.B.cx.data() + b0 + t - 1,
+                            Q.B.cz.data() + b0 + t - 1, n + 1, od, oc, s.next_d.data(), s.next_c.data());
+        s.first_d.swap(s.next_d);
+        s.first_c.swap(s.next_c);
+        od = s.first_d.data() + 1;
+        oc = s.first_c.data() + 1;
+    }
+    std::copy(od, od + n, qd + x0);
+    std::copy(oc, oc + n, qc + x0);
+}
+
 // Centroid sums of the strip's rows (tile rows r0 .. r0+rs-1) into s.Qd, s.Qc (rs x C): each row
 // steps from the row above where it can (kernel, vectorised) and is fixed up where a sum restarts.
 void strip_centroids(const gridk::Kernel& K, const CentroidSums& Q, const Task& t, Scratch& s, int r0, int rs) {
@@ -228,7 +253,7 @@ void strip_centroids(const gridk::Kernel& K, const CentroidSums& Q, const Task& 
         double* qd = s.Qd.data() + size_t(r - r0) * C;
         double* qc = s.Qc.data() + size_t(r - r0) * C;
         if (r == 0) {
-            for (int c = 0; c < C; ++c) Q.canonical(i, v0 + c, qd[c], qc[c]);
+            first_row_centroids(K, Q, s, i, v0, C, qd, qc);
             continue;
         }
         const double* pd = r == r0 ? s.qd_above.data() : qd - C;

@@ -138,6 +138,14 @@ void tile_candidates(const gridk::Kernel& K, const GridShape& g, const GridTile&
         for (int x = 0; x < t.core_cols; ++x)
             if (x < x0 || x >= x1) m[x] = border_mask(t, i, t.core_j0 + x, rows_a, jlo, jhi);
         for (int x = 0; x < t.core_cols; ++x) {
+            if ((x & 7) == 0 && x + 8 <= t.core_cols) {  // minima are rare: skip 8 empty masks at once
+                uint64_t word;
+                std::memcpy(&word, m + x, sizeof word);
+                if (word == 0) {
+                    x += 7;
+                    continue;
+                }
+            }
             const uint8_t bits = m[x] & want;
             if (!bits) continue;
             const int c = t.core_j0 + x - (k - 1);  // window start of the column
@@ -234,22 +242,25 @@ std::vector<Candidate> smallest(std::vector<Candidate>& c, size_t count) {
 }
 
 // The chosen transitions with their distance and alignment recomputed in double, exactly as
-// window_distance_reference does (the same calls), spread over the workers.
+// window_distance_reference does: the same align / aligned_distance template, fed the clips'
+// floats directly (it converts each to double exactly as window_cloud does) and the per-point
+// weights repeated per frame, so the same bits without gathering. Spread over the workers.
 std::vector<Transition> refine(const std::vector<PointClouds>& clips, const GridShape& g,
                                const std::vector<Candidate>& best, int threads) {
     std::vector<Transition> out(best.size());
+    const int k = g.k, P = clips[0].points;
+    std::vector<float> w(size_t(k) * P, 1.0f);
+    for (int f = 0; f < k; ++f)
+        for (int p = 0; p < P && !clips[0].weight.empty(); ++p) w[size_t(f) * P + p] = clips[0].weight[p];
     const int workers = int(std::min<size_t>(size_t(detail::grid_workers(threads)), std::max<size_t>(1, best.size() / 256)));
-    detail::run_workers(workers, [&](int w) {
-        std::vector<double> p, q, wp, wq;
-        const size_t lo = best.size() * size_t(w) / size_t(workers), hi = best.size() * size_t(w + 1) / size_t(workers);
+    detail::run_workers(workers, [&](int wk) {
+        const size_t lo = best.size() * size_t(wk) / size_t(workers), hi = best.size() * size_t(wk + 1) / size_t(workers);
         for (size_t n = lo; n < hi; ++n) {
             Transition t = g.transition(best[n]);
-            const PointClouds& a = clips[t.clip_a];
-            const PointClouds& b = clips[t.clip_b];
-            window_cloud(a, t.frame_a, g.k, p, wp);
-            window_cloud(b, t.frame_b - g.k + 1, g.k, q, wq);
-            t.align = align(p.data(), q.data(), wp.data(), g.k * a.points);
-            t.distance = aligned_distance(p.data(), q.data(), wp.data(), g.k * a.points, t.align);
+            const float* p = clips[t.clip_a].frame(t.frame_a);
+            const float* q = clips[t.clip_b].frame(t.frame_b - k + 1);
+            t.align = align(p, q, w.data(), k * P);
+            t.distance = aligned_distance(p, q, w.data(), k * P, t.align);
             out[n] = t;
         }
     });

@@ -1,5 +1,5 @@
 // The warm grid (find_transitions) in Chromium against the native build, on the same data:
-//   node tests/js/bench-grid-browser.mjs [walker frames (default 20000)] [repeat (default 3)]
+//   node tests/js/bench-grid-browser.mjs [walker frames (default 20000)] [repeat (default 3; CMU 16: at least 40)]
 // Native: build/release/grid_digest forced to the 128-bit SSE2 kernel on one thread (the same
 // vector width as WASM SIMD), and its best kernel for reference. Browser: the single-threaded
 // module, and the threaded module (mograph-mt) on 1 and on navigator.hardwareConcurrency threads,
@@ -23,12 +23,13 @@ const cmu = existsSync(amcDir)
   ? [join(amcDir, '16.asf'), ...readdirSync(amcDir).filter((f) => f.endsWith('.amc')).sort().map((f) => join(amcDir, f))]
   : null;
 const sets = [
-  ...(cmu ? [{ name: `CMU 16 (ASF + ${cmu.length - 1} AMC)`, files: cmu, request: {} }] : []),
-  { name: `walker, ${walkerFrames} frames`, files: [], request: { walker_frames: walkerFrames } },
+  // a small grid is timed over more runs (each one a few milliseconds)
+  ...(cmu ? [{ name: `CMU 16 (ASF + ${cmu.length - 1} AMC)`, files: cmu, request: {}, repeat: Math.max(repeat, 40) }] : []),
+  { name: `walker, ${walkerFrames} frames`, files: [], request: { walker_frames: walkerFrames }, repeat },
 ];
 
 function native(set, simd, threads) {
-  const req = JSON.stringify({ ...set.request, threads, tiles: false, repeat: repeat + 1 });
+  const req = JSON.stringify({ ...set.request, threads, tiles: false, repeat: set.repeat + 1 });
   const env = { ...process.env, ...(simd ? { MOGRAPH_SIMD: simd } : {}) };
   const r = spawnSync(tool, [req, ...set.files], { encoding: 'utf8', env });
   if (r.status !== 0) throw new Error(`grid_digest: ${r.stderr}`);
@@ -55,7 +56,7 @@ self.onmessage = async ({ data: { module, files, request } }) => {
 
 async function browserRun(page, module, set, threads) {
   const files = set.files.map((f, i) => ({ name: f.split('/').pop(), url: `/bench-data/${i}/${f.split('/').pop()}` }));
-  const request = { ...set.request, threads, tiles: false, repeat: repeat + 1 };
+  const request = { ...set.request, threads, tiles: false, repeat: set.repeat + 1 };
   return page.evaluate(([module, files, request]) => new Promise((ok, fail) => {
     const w = new Worker('/bench-worker.mjs', { type: 'module' });
     w.onmessage = ({ data }) => { w.terminate(); data.error ? fail(new Error(data.error)) : ok(data); };
