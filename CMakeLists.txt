@@ -34,17 +34,58 @@ if(EMSCRIPTEN)
   file(CREATE_LINK ${MOGRAPH_JSON_INCLUDE}/nlohmann ${CMAKE_BINARY_DIR}/json-include/nlohmann SYMBOLIC)
   add_library(nlohmann_json::nlohmann_json INTERFACE IMPORTED)
   target_include_directories(nlohmann_json::nlohmann_json SYSTEM INTERFACE ${CMAKE_BINARY_DIR}/json-include)
+  # fast_float (header-only, the loaders' number parser): the same, only its fast_float/ folder.
+  find_path(MOGRAPH_FAST_FLOAT_INCLUDE fast_float/fast_float.h PATHS /usr/include NO_DEFAULT_PATH NO_CMAKE_FIND_ROOT_PATH REQUIRED)
+  file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/fast-float-include)
+  file(CREATE_LINK ${MOGRAPH_FAST_FLOAT_INCLUDE}/fast_float ${CMAKE_BINARY_DIR}/fast-float-include/fast_float SYMBOLIC)
+  add_library(FastFloat::fast_float INTERFACE IMPORTED)
+  target_include_directories(FastFloat::fast_float SYSTEM INTERFACE ${CMAKE_BINARY_DIR}/fast-float-include)
 else()
   find_package(Eigen3 3.3 REQUIRED NO_MODULE)
   find_package(nlohmann_json 3 REQUIRED)
+  find_package(FastFloat REQUIRED)
 endif()
 
 # ---- core: the one library every front end calls -------------------------------------------
 file(GLOB MOGRAPH_CORE_SOURCES CONFIGURE_DEPENDS core/src/*.cpp)
+
+# Optional readers and writers (DESIGN 4b): used when found, and the configure output says so.
+# glTF/GLB: tinygltf, header-only (core/src/gltf_*.cpp), also in the WASM build. Only the header
+# is used, through a folder of its own: emscripten must not see the rest of /usr/include.
+option(MOGRAPH_GLTF "glTF/GLB import and export when tinygltf (libtinygltf-dev) is found" ON)
+if(MOGRAPH_GLTF)
+  find_path(MOGRAPH_TINYGLTF_DIR tiny_gltf.h PATHS /usr/include NO_CMAKE_FIND_ROOT_PATH)
+endif()
+if(MOGRAPH_GLTF AND MOGRAPH_TINYGLTF_DIR)
+  file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/tinygltf-include)
+  file(CREATE_LINK ${MOGRAPH_TINYGLTF_DIR}/tiny_gltf.h ${CMAKE_BINARY_DIR}/tinygltf-include/tiny_gltf.h SYMBOLIC)
+  set(MOGRAPH_HAVE_GLTF ON)
+  message(STATUS "mograph: glTF/GLB import and export: yes (tinygltf)")
+else()
+  list(FILTER MOGRAPH_CORE_SOURCES EXCLUDE REGEX "/gltf_[^/]*\\.cpp$")
+  message(STATUS "mograph: glTF/GLB import and export: no (install libtinygltf-dev)")
+endif()
+# FBX: assimp (core/src/fbx_*.cpp), native builds only.
+option(MOGRAPH_FBX "FBX import when assimp (libassimp-dev) is found" ON)
+if(MOGRAPH_FBX AND NOT EMSCRIPTEN)
+  find_package(assimp 5 CONFIG QUIET)
+endif()
+if(MOGRAPH_FBX AND assimp_FOUND AND NOT EMSCRIPTEN)
+  set(MOGRAPH_HAVE_FBX ON)
+  message(STATUS "mograph: FBX import: yes (assimp ${assimp_VERSION})")
+else()
+  list(FILTER MOGRAPH_CORE_SOURCES EXCLUDE REGEX "/fbx_[^/]*\\.cpp$")
+  if(EMSCRIPTEN)
+    message(STATUS "mograph: FBX import: no (not in WASM; the page reads FBX with three.js's FBXLoader)")
+  else()
+    message(STATUS "mograph: FBX import: no (install libassimp-dev)")
+  endif()
+endif()
+
 add_library(mograph_core STATIC ${MOGRAPH_CORE_SOURCES})
 target_include_directories(mograph_core PUBLIC core/include)
 target_include_directories(mograph_core SYSTEM PRIVATE /usr/include/stb)
-target_link_libraries(mograph_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_link_libraries(mograph_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE FastFloat::fast_float)
 target_compile_options(mograph_core PRIVATE -Wall -Wextra)
 target_compile_definitions(mograph_core PUBLIC EIGEN_MPL2_ONLY)
 # The grid kernel (core/src/grid_kernel*.cpp): one file per vector width, each with its own target
@@ -57,6 +98,14 @@ if(NOT EMSCRIPTEN AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
   set_source_files_properties(core/src/grid_kernel_avx2.cpp PROPERTIES COMPILE_OPTIONS "${MOGRAPH_KERNEL_FLAGS};-mavx2")
   set_source_files_properties(core/src/grid_kernel_avx512.cpp PROPERTIES COMPILE_OPTIONS "${MOGRAPH_KERNEL_FLAGS};-mavx512f")
   target_compile_definitions(mograph_core PRIVATE MOGRAPH_X86_KERNELS=1)
+endif()
+if(MOGRAPH_HAVE_GLTF)
+  target_include_directories(mograph_core SYSTEM PRIVATE ${CMAKE_BINARY_DIR}/tinygltf-include)
+  target_compile_definitions(mograph_core PUBLIC MOGRAPH_HAVE_GLTF)
+endif()
+if(MOGRAPH_HAVE_FBX)
+  target_link_libraries(mograph_core PRIVATE assimp::assimp)
+  target_compile_definitions(mograph_core PUBLIC MOGRAPH_HAVE_FBX)
 endif()
 
 if(EMSCRIPTEN)
@@ -77,27 +126,47 @@ file(GLOB MOGRAPH_CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
 add_executable(mograph ${MOGRAPH_CLI_SOURCES})
 target_link_libraries(mograph PRIVATE mograph_core CLI11::CLI11 Threads::Threads)
 
-# ---- server ------------------------------------------------------------------------------------
-if(EXISTS ${CMAKE_SOURCE_DIR}/server/CMakeLists.txt)
-  add_subdirectory(server)
-endif()
-
-# ---- tests: one GoogleTest program per tests/test_*.cpp -------------------------------------
+# ---- tests: mograph_add_test() makes one GoogleTest program (used here and in server/) -------
 enable_testing()
 find_package(GTest REQUIRED)
 include(GoogleTest)
 get_filename_component(MOGRAPH_DEFAULT_DATA_DIR ${CMAKE_SOURCE_DIR}/../shared/mocap ABSOLUTE)
-file(GLOB MOGRAPH_TEST_SOURCES CONFIGURE_DEPENDS tests/test_*.cpp)
-foreach(src ${MOGRAPH_TEST_SOURCES})
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE mograph_core GTest::gtest_main Threads::Threads)
+
+# mograph_add_test(<name> SOURCES <file>... LIBRARIES <target>...
+#                  [DEFINITIONS <NAME=value>...] [DEPENDS <target>...])
+# Every test program links GoogleTest's main and threads, has tests/ on its include path, and
+# knows MOGRAPH_DEFAULT_DATA_DIR (the real CMU data, ../shared/mocap) and MOGRAPH_TEST_DATA
+# (tests/data). DEPENDS: programs the tests run (built first).
+function(mograph_add_test name)
+  cmake_parse_arguments(PARSE_ARGV 1 T "" "" "SOURCES;LIBRARIES;DEFINITIONS;DEPENDS")
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBRARIES} GTest::gtest_main Threads::Threads)
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
   target_compile_definitions(${name} PRIVATE
     MOGRAPH_DEFAULT_DATA_DIR="${MOGRAPH_DEFAULT_DATA_DIR}"
     MOGRAPH_TEST_DATA="${CMAKE_SOURCE_DIR}/tests/data"
-    MOGRAPH_CLI="$<TARGET_FILE:mograph>")
-  add_dependencies(${name} mograph)
+    ${T_DEFINITIONS})
+  if(T_DEPENDS)
+    add_dependencies(${name} ${T_DEPENDS})
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+# ---- server ------------------------------------------------------------------------------------
+add_subdirectory(server)
+
+# ---- tests of the core (tests/test_*.cpp) and of the command line (tests/cli/test_*.cpp) -----
+file(GLOB MOGRAPH_TEST_SOURCES CONFIGURE_DEPENDS tests/test_*.cpp)
+foreach(src ${MOGRAPH_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  mograph_add_test(${name} SOURCES ${src} LIBRARIES mograph_core)
+endforeach()
+# Only these run the mograph binary.
+file(GLOB MOGRAPH_CLI_TEST_SOURCES CONFIGURE_DEPENDS tests/cli/test_*.cpp)
+foreach(src ${MOGRAPH_CLI_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  mograph_add_test(${name} SOURCES ${src} LIBRARIES mograph_core
+                   DEFINITIONS MOGRAPH_CLI="$<TARGET_FILE:mograph>" DEPENDS mograph)
 endforeach()
 
 # ---- fuzz regressions: every fuzz target replays its saved crashes and the malformed corpora --

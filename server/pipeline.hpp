@@ -15,19 +15,26 @@
 
 namespace mograph::server {
 
-// Every graph is stored with its distance-grid image (GET /api/graphs/{id}/grid.png), at most
-// this many pixels a side.
-constexpr bool kHasGridImage = true;
+// Every graph is stored with its distance-grid picture, painted during the build (GET
+// /api/graphs/{id}/grid.png, and its per-pixel distances as grid.f32), at most this many pixels a side.
 constexpr int kGridImageSize = 512;
 
 // Bumped when the stored files of a graph or policy change meaning; part of every content id.
-constexpr int kArtifactVersion = 1;
+// 2: one JSON dialect (params_json.hpp): window_seconds/blend_seconds, the flat training spec,
+// the summary's "request" and "grid".
+constexpr int kArtifactVersion = 2;
 
-// Graph request params with every default filled in, so {} and the spelled-out defaults get the
-// same content id. Unknown keys and wrong types throw InputError (400).
-nlohmann::json normalize_graph_params(const nlohmann::json& params);
-// Policy request {schedule, mode, params, seed} checked and completed the same way.
-nlohmann::json normalize_policy_spec(const nlohmann::json& body);
+// A request in params_json.hpp's dialect with every default filled in, so {} and the spelled-out
+// defaults get the same content id; `deprecated` lists the old names it used.
+struct Normalized {
+    nlohmann::json value;
+    std::vector<std::string> deprecated;
+};
+// Graph request params (graph params and load options). Unknown keys, wrong types and values
+// out of range throw InputError (400).
+Normalized normalize_graph_params(const nlohmann::json& params);
+// Policy request: the training spec, checked and completed the same way.
+Normalized normalize_policy_spec(const nlohmann::json& body);
 
 struct StoredFile {
     std::string suffix;   // "<id>.<suffix>" in the store's graphs/ folder
@@ -35,7 +42,8 @@ struct StoredFile {
 };
 // A graph's files in write order. The last one, "json" (the summary), is the commit marker: a
 // graph exists exactly when its summary does, so files of a build killed halfway stay invisible.
-// The summary's "clips" field says how many "clip<i>.mgvf" viewer-frame files there are.
+// The summary (params_json.hpp's graph_summary_json with the report, the grid fields, the
+// normalized "request" and the dataset ids) has "clip_count" "clip<i>.mgvf" viewer-frame files.
 std::vector<StoredFile> build_graph_files(const std::vector<DatasetInput>& datasets,
                                           const nlohmann::json& params, const Progress& progress);
 
@@ -48,7 +56,7 @@ std::string train_policy_file(const std::string& graph_bytes, const nlohmann::js
 std::shared_ptr<const MotionGraph> load_graph_file(const std::string& graph_bytes);
 
 // Greedy rollout of a stored policy under a replay schedule ("50:+x,50:+z"). JSON unless
-// `frames`, then the viewer-frame binary (session.hpp encode_viewer_frames).
+// `frames`, then the viewer-frame binary (viewer_frames.hpp).
 std::string rollout_policy(const MotionGraph& graph, const std::string& policy_bytes,
                            const std::string& schedule, uint64_t seed, bool frames);
 
