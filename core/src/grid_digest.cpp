@@ -8,6 +8,10 @@
 #include "mograph/graph_io.hpp"
 #include "mograph/hash.hpp"
 #include "mograph/kinematics.hpp"
+#include "mograph/params_json.hpp"
+#include "mograph/policy.hpp"
+#include "mograph/q_learning.hpp"
+#include "mograph/training_spec.hpp"
 #include "mograph/point_clouds.hpp"
 #include "mograph/synthetic.hpp"
 #include "mograph/transitions.hpp"
@@ -29,6 +33,28 @@ std::string hash_transitions(const std::vector<Transition>& v) {
         for (double x : {t.distance, t.align.theta, t.align.x0, t.align.z0}) h.value(x);
     }
     return h.hex();
+}
+
+std::string hash_clouds(const std::vector<PointClouds>& clouds) {
+    Hasher h;
+    for (const PointClouds& c : clouds) {
+        h.value(int32_t(c.frames)).value(int32_t(c.points));
+        h.bytes(c.xyz.data(), sizeof(float) * c.xyz.size());
+    }
+    return h.hex();
+}
+
+// The graph's bytes and, when a training spec is given, the Q-table trained on it.
+void digest_graph(const std::vector<Motion>& clips, const GraphParams& params, const GridDigestOptions& o,
+                  GridDigest& d) {
+    const MotionGraph g = build_motion_graph(clips, params);
+    d.graph = Hasher().text(graph_to_binary(g)).hex();
+    if (o.train.is_null()) return;
+    const TrainingSpec spec = training_spec_from_json(o.train);
+    const Environment env(g, spec.env);
+    QLearner learner(env, spec.schedule, spec.q);
+    learner.train();
+    d.q_hash = q_table_hash(learner.policy());
 }
 
 }  // namespace
@@ -78,7 +104,8 @@ GridDigest grid_digest(const std::vector<Motion>& clips_in, const GraphParams& p
     d.minima = s.minima;
     d.selected = int64_t(s.selected.size());
     d.transitions = hash_transitions(s.selected);
-    if (o.graph) d.graph = Hasher().text(graph_to_binary(build_motion_graph(clips, params))).hex();
+    d.clouds = hash_clouds(clouds);
+    if (o.graph || !o.train.is_null()) digest_graph(clips, params, o, d);
     return d;
 }
 
@@ -90,13 +117,14 @@ nlohmann::json grid_digest_json(const std::vector<Motion>& clips, const nlohmann
         o.graph = q.value("graph", false);
         o.repeat = q.value("repeat", 1);
         o.walker_frames = q.value("walker_frames", 0);
+        if (q.contains("train")) o.train = q.at("train");
     } catch (const nlohmann::json::exception& e) {
         throw InputError(std::string("grid digest: bad request: ") + e.what());
     }
     const GridDigest d = grid_digest(clips, GraphParams{}, o);
     return {{"kernel", d.kernel}, {"threads", d.threads}, {"clips", d.clips}, {"frames", d.frames},
-            {"pairs", d.pairs}, {"minima", d.minima}, {"selected", d.selected}, {"tiles", d.tiles},
-            {"transitions", d.transitions}, {"graph", d.graph}, {"seconds", d.seconds},
+            {"pairs", d.pairs}, {"minima", d.minima}, {"selected", d.selected}, {"clouds", d.clouds}, {"tiles", d.tiles},
+            {"transitions", d.transitions}, {"graph", d.graph}, {"q_hash", d.q_hash}, {"seconds", d.seconds},
             {"first_seconds", d.first_seconds}};
 }
 

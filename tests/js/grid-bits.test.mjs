@@ -1,6 +1,8 @@
-// The distance grid and the transition search give the same bits natively and in WASM, computed
-// from the raw files in both builds: every tile's distances and the selected transitions (indices,
-// double distances, alignments), hashed (core/grid_digest.hpp). Native: every kernel variant this
+// Every step of the data path gives the same bits natively and in WASM, computed from the raw
+// files in both builds (never a native graph loaded into WASM): the point clouds (loaders,
+// resampling, FK), every tile's distances, the selected transitions (indices, double distances,
+// alignments), the graph's bytes (graph_to_binary: blends, quaternions) and the Q-table after a
+// fixed-seed training run on it, hashed (core/grid_digest.hpp). Native: every kernel variant this
 // CPU runs, forced with MOGRAPH_SIMD (build/release/grid_digest). WASM: the single-threaded module,
 // and the threaded one (mograph-mt) on 1 and on N threads.
 import { test, after } from 'node:test';
@@ -13,12 +15,13 @@ import { loadWasm, ok, mocap, repoRoot } from './load-wasm.mjs';
 
 const nativeTool = process.env.MOGRAPH_GRID_DIGEST ?? resolve(repoRoot, 'build/release/grid_digest');
 const mtUrl = new URL('../../web/wasm/mograph-mt.mjs', import.meta.url);
-const request = JSON.stringify({ threads: 1, tiles: true });
+const train = { schedule: 'exp1', episodes: 300, seed: 7 };
+const request = JSON.stringify({ threads: 1, tiles: true, train });
 const N = Math.max(2, Math.min(8, cpus().length));
 
-// The fields that must agree; `graph` (graph_to_binary) also depends on the blend and quaternion
-// code, which this test does not cover: it is printed, not compared.
-const compared = (d) => ({ tiles: d.tiles, transitions: d.transitions, minima: d.minima, selected: d.selected, pairs: d.pairs, frames: d.frames });
+// The fields that must agree (all but the kernel name, thread count and times).
+const compared = (d) => ({ clouds: d.clouds, tiles: d.tiles, transitions: d.transitions, graph: d.graph, q_hash: d.q_hash,
+  minima: d.minima, selected: d.selected, pairs: d.pairs, frames: d.frames });
 
 function native(variant, files) {
   const r = spawnSync(nativeTool, [request, ...files], { encoding: 'utf8', env: { ...process.env, MOGRAPH_SIMD: variant } });
@@ -34,7 +37,7 @@ function wasm(M, files, threads) {
       for (const f of files) s.addFile(f.split('/').pop(), readFileSync(f));
       ok(s.loadStaged(''));
     } else ok(s.loadWalker());
-    return ok(s.gridDigest(JSON.stringify({ threads, tiles: true })));
+    return ok(s.gridDigest(JSON.stringify({ threads, tiles: true, train })));
   } finally {
     s.delete();
   }
@@ -58,8 +61,9 @@ function expectSameBits(t, files) {
   runs.push({ name: `wasm-mt ${N} threads`, d: wasm(threaded, files, N) });
   for (const { name, d } of runs)
     t.diagnostic(`${name.padEnd(18)} kernel ${d.kernel}, ${d.threads} thread(s): tiles ${d.tiles}, selected ${d.transitions}, ` +
-      `${d.minima} minima, ${d.selected} selected, graph ${d.graph || '-'}`);
+      `${d.minima} minima, ${d.selected} selected, clouds ${d.clouds}, graph ${d.graph}, Q ${d.q_hash}`);
   assert.ok(runs[0].d.minima > 10 && runs[0].d.tiles.length === 16);
+  assert.ok(runs[0].d.graph.length === 16 && runs[0].d.q_hash.length === 16);
   for (const { name, d } of runs.slice(1)) assert.deepEqual(compared(d), compared(runs[0].d), `${name} vs ${runs[0].name}`);
   assert.equal(runs.at(-1).d.threads, N);
   assert.equal(runs.at(-2).d.threads, 1);
@@ -84,3 +88,15 @@ test('CMU BVH 07_01 + 08_02: same bits natively and in WASM', (t) => {
   if (!b) return;
   expectSameBits(t, [a, b]);
 });
+
+for (const name of ['07_01', '07_04', '08_02', '08_05', '09_01', '09_06'])
+  test(`CMU BVH ${name}: same bits natively and in WASM`, (t) => {
+    const f = mocap(t, `cmu/bvh/${name}.bvh`);
+    if (f) expectSameBits(t, [f]);
+  });
+
+for (const name of ['01_01', '135_02', '85_02', '85_12'])
+  test(`CMU C3D ${name}: same bits natively and in WASM`, (t) => {
+    const f = mocap(t, `cmu/c3d/${name}.c3d`);
+    if (f) expectSameBits(t, [f]);
+  });
