@@ -87,7 +87,10 @@ target_include_directories(mograph_core PUBLIC core/include)
 target_include_directories(mograph_core SYSTEM PRIVATE /usr/include/stb)
 target_link_libraries(mograph_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE FastFloat::fast_float)
 target_compile_options(mograph_core PRIVATE -Wall -Wextra)
-target_compile_definitions(mograph_core PUBLIC EIGEN_MPL2_ONLY)
+# Eigen's SSE/AVX paths (quaternion products, small fixed-size algebra) round differently from
+# the scalar code the WASM build runs (Eigen 3.4 has no WASM SIMD path), so every target runs
+# Eigen scalar: same bits everywhere. The grid, the hot loop, has its own SIMD kernel.
+target_compile_definitions(mograph_core PUBLIC EIGEN_MPL2_ONLY EIGEN_DONT_VECTORIZE)
 # The grid kernel (core/src/grid_kernel*.cpp): one file per vector width, each with its own target
 # flags, picked at run time (MOGRAPH_SIMD forces one). No FMA anywhere, so all give the same bits.
 # -fno-math-errno lets the residual's sqrt vectorise (correctly rounded either way).

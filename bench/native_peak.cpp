@@ -4,6 +4,9 @@
 #include <algorithm>
 #include <chrono>
 
+// The rest of the program runs Eigen scalar (CMakeLists: EIGEN_DONT_VECTORIZE, for the same bits
+// on every target); the baseline is Eigen at its best on this CPU.
+#undef EIGEN_DONT_VECTORIZE
 #define Eigen EigenNative
 #include <Eigen/Core>
 

@@ -50,6 +50,10 @@ void digest_graph(const std::vector<Motion>& clips, const GraphParams& params, c
     const MotionGraph g = build_motion_graph(clips, params);
     d.graph = Hasher().text(graph_to_binary(g)).hex();
     if (o.train.is_null()) return;
+    if (g.edge_count() == 0) {  // a clip too short for any transition (09_01, 09_06): nothing to learn
+        d.q_hash = "empty graph";
+        return;
+    }
     const TrainingSpec spec = training_spec_from_json(o.train);
     const Environment env(g, spec.env);
     QLearner learner(env, spec.schedule, spec.q);
