@@ -87,7 +87,21 @@ target_include_directories(mograph_core PUBLIC core/include)
 target_include_directories(mograph_core SYSTEM PRIVATE /usr/include/stb)
 target_link_libraries(mograph_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE FastFloat::fast_float)
 target_compile_options(mograph_core PRIVATE -Wall -Wextra)
-target_compile_definitions(mograph_core PUBLIC EIGEN_MPL2_ONLY)
+# Eigen's SSE/AVX paths (quaternion products, small fixed-size algebra) round differently from
+# the scalar code the WASM build runs (Eigen 3.4 has no WASM SIMD path), so every target runs
+# Eigen scalar: same bits everywhere. The grid, the hot loop, has its own SIMD kernel.
+target_compile_definitions(mograph_core PUBLIC EIGEN_MPL2_ONLY EIGEN_DONT_VECTORIZE)
+# The grid kernel (core/src/grid_kernel*.cpp): one file per vector width, each with its own target
+# flags, picked at run time (MOGRAPH_SIMD forces one). No FMA anywhere, so all give the same bits.
+# -fno-math-errno lets the residual's sqrt vectorise (correctly rounded either way).
+set(MOGRAPH_KERNEL_FLAGS -fno-math-errno)
+set_source_files_properties(core/src/grid_kernel_sse2.cpp core/src/grid_kernel_wasm.cpp
+  PROPERTIES COMPILE_OPTIONS "${MOGRAPH_KERNEL_FLAGS}")
+if(NOT EMSCRIPTEN AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  set_source_files_properties(core/src/grid_kernel_avx2.cpp PROPERTIES COMPILE_OPTIONS "${MOGRAPH_KERNEL_FLAGS};-mavx2")
+  set_source_files_properties(core/src/grid_kernel_avx512.cpp PROPERTIES COMPILE_OPTIONS "${MOGRAPH_KERNEL_FLAGS};-mavx512f")
+  target_compile_definitions(mograph_core PRIVATE MOGRAPH_X86_KERNELS=1)
+endif()
 if(MOGRAPH_HAVE_GLTF)
   target_include_directories(mograph_core SYSTEM PRIVATE ${CMAKE_BINARY_DIR}/tinygltf-include)
   target_compile_definitions(mograph_core PUBLIC MOGRAPH_HAVE_GLTF)
@@ -175,3 +189,10 @@ foreach(src ${MOGRAPH_BENCH_SOURCES})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE mograph_core Threads::Threads)
 endforeach()
+# bench_grid's baseline: Eigen's GEMM built for this very CPU, in its own file (its Eigen namespace
+# is renamed there, so nothing built with these flags leaks into the rest of the program).
+target_sources(bench_grid PRIVATE bench/native_peak.cpp)
+set_source_files_properties(bench/native_peak.cpp PROPERTIES COMPILE_OPTIONS "-march=native")
+# Fingerprints of the grid and transition search from raw files, for the WASM comparison (tests/js).
+add_executable(grid_digest bench/grid_digest.cpp)
+target_link_libraries(grid_digest PRIVATE mograph_core Threads::Threads)

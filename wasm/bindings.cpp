@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "mograph/error.hpp"
+#include "mograph/grid_digest.hpp"
 #include "mograph/grid_image.hpp"
 #include "mograph/params_json.hpp"
 #include "mograph/session.hpp"
@@ -125,6 +126,15 @@ public:
             o.set("png", typed_copy("Uint8Array", std::vector<uint8_t>(png.begin(), png.end())));
             o.set("distances", typed_copy("Float32Array", g.distance));
             return o;
+        });
+    }
+    // Grid and transition fingerprints of the loaded motions (core/grid_digest.hpp), to compare
+    // with the native build and to time the grid; request {threads, tiles, graph, repeat, walker_frames}.
+    val gridDigest(const std::string& request) {
+        return guarded([&] {
+            std::vector<mograph::Motion> m;
+            for (int i = 0; i < s_.motion_count(); ++i) m.push_back(s_.motion(i));
+            return json_val(mograph::grid_digest_json(m, parse(request)));
         });
     }
     val graphSummary() { return guarded([&] { return json_val(s_.graph_summary()); }); }
@@ -247,6 +257,7 @@ EMSCRIPTEN_BINDINGS(mograph) {
         .function("valueIteration", &JsSession::valueIteration)
         .function("buildGraph", &JsSession::buildGraph)
         .function("gridImage", &JsSession::gridImage)
+        .function("gridDigest", &JsSession::gridDigest)
         .function("graphSummary", &JsSession::graphSummary)
         .function("graphJson", &JsSession::graphJson)
         .function("loadGraph", &JsSession::loadGraph)

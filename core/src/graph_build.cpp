@@ -286,7 +286,7 @@ MotionGraph build_motion_graph(const std::vector<Motion>& input, const GraphPara
     // 3. The Eq.1 distance grid, local minima, threshold and ratio: the one grid pass.
     const TransitionSearch search = grid_pass(clouds, search_options, progress, grid);
     report.pairs = search.pairs;
-    report.local_minima = int(search.local_minima.size());
+    report.local_minima = int(search.minima);
     report.selected = int(search.selected.size());
     clock.end("grid");
     // 4. Nodes and edges, 5. the largest strongly connected component.
