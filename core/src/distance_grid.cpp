@@ -380,6 +380,26 @@ GridTile mirror_view(const Task& t, int k, const float* d) {
     return g;
 }
 
+// The tasks of one shard: task q goes to the shard its cost's midpoint falls in, so each shard
+// gets a contiguous run of about total / count of the work.
+std::vector<Task> shard_tasks(std::vector<Task> tasks, const GridShard& shard) {
+    if (shard.count < 1 || shard.index < 0 || shard.index >= shard.count)
+        throw InputError("distance grid: shard " + std::to_string(shard.index) + " of " + std::to_string(shard.count) +
+                         " does not exist");
+    if (shard.count == 1) return tasks;
+    double total = 0;
+    for (const Task& t : tasks) total += double(t.rows) * double(t.cols);
+    std::vector<Task> mine;
+    double before = 0;
+    for (const Task& t : tasks) {
+        const double cost = double(t.rows) * double(t.cols);
+        const int owner = std::min(shard.count - 1, int((before + cost / 2) / total * shard.count));
+        if (owner == shard.index) mine.push_back(t);
+        before += cost;
+    }
+    return mine;
+}
+
 void transpose(const float* in, int rows, int cols, float* out) {
     constexpr int B = 16;
     for (int r0 = 0; r0 < rows; r0 += B)
@@ -393,7 +413,8 @@ void transpose(const float* in, int rows, int cols, float* out) {
 namespace detail {
 
 GridStats run_grid(const std::vector<PointClouds>& clips, int window, int tile, int halo, int threads,
-                   const WorkerVisit& work, const TileVisitor& ordered, const Progress& progress) {
+                   const WorkerVisit& work, const TileVisitor& ordered, const Progress& progress,
+                   const GridShard& shard) {
     const auto t0 = Clock::now();
     check_clips(clips, window);
     if (tile < 1) throw InputError("distance grid: the tile size must be at least 1");
@@ -404,7 +425,7 @@ GridStats run_grid(const std::vector<PointClouds>& clips, int window, int tile, 
     // fill the padding instead of wasting it.
     const int gemm_rows = padded(tile + 2 * halo + window - 1);
     tile = gemm_rows - 2 * halo - (window - 1);
-    const std::vector<Task> tasks = make_tasks(clips, window, tile, halo);
+    const std::vector<Task> tasks = shard_tasks(make_tasks(clips, window, tile, halo), shard);
     const int n = std::min<int>(grid_workers(threads), int(std::max<size_t>(1, tasks.size())));
 
     std::vector<Scratch> scratch(n);

@@ -22,8 +22,10 @@ using WorkerVisit = std::function<void(const GridTile& tile, bool mirror, int wo
 // is worker 0). `work` (may be empty) sees each task's tile on its worker; `ordered` (may be
 // empty) then sees every tile of the grid, the task's tile followed by its transposed tile, on
 // the calling thread in task order. Progress is reported from the calling thread.
+// With a shard, only its tasks run (GridShard); `ordered` then sees only their tiles.
 GridStats run_grid(const std::vector<PointClouds>& clips, int window, int tile, int halo, int threads,
-                   const WorkerVisit& work, const TileVisitor& ordered, const Progress& progress);
+                   const WorkerVisit& work, const TileVisitor& ordered, const Progress& progress,
+                   const GridShard& shard = {});
 
 // The loop itself: compute(q, worker) for every task q in [0, T) on `workers` threads (the
 // calling thread is worker 0); then, if `visit` is given, visit(q) on the calling thread in

@@ -324,4 +324,21 @@ Motion make_walker(const WalkerOptions& o) {
     return m;
 }
 
+std::vector<Motion> make_walker_corpus(int clips, double seconds) {
+    if (clips < 1 || clips > 10000) throw InputError("walker corpus: the clip count must be in [1, 10000]");
+    std::vector<Motion> out;
+    out.reserve(size_t(clips));
+    for (int c = 1; c <= clips; ++c) {
+        WalkerOptions o;
+        o.seconds = seconds;
+        o.seed = uint64_t(c);
+        o.speed = 1.0 + 0.06 * double((c * 7) % 11);         // 1.0 .. 1.6 m/s
+        o.figure8_width = 6.0 + 1.0 * double((c * 5) % 7);  // 6 .. 12 m
+        Motion m = make_walker(o);
+        m.name = "walker-" + std::to_string(c);
+        out.push_back(std::move(m));
+    }
+    return out;
+}
+
 }  // namespace mograph

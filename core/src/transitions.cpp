@@ -220,6 +220,7 @@ private:
 // One pass over the grid: every tile's minima into the store, on the workers.
 GridStats stream_grid(const std::vector<PointClouds>& clips, const TransitionOptions& o, const GridShape& g,
                       CandidateStore& store, const TileVisitor& also, const Progress& progress) {
+    const GridShard shard = o.exchange ? o.exchange->shard : GridShard{};
     const gridk::Kernel& K = gridk::select_kernel();
     std::vector<MinimaScratch> scratch(size_t(detail::grid_workers(o.threads)));
     auto work = [&](const GridTile& t, bool mirror, int w) {
@@ -228,7 +229,7 @@ GridStats stream_grid(const std::vector<PointClouds>& clips, const TransitionOpt
         tile_candidates(K, g, t, mirror, rows_a, cols_b, s);
         store.add(s.found);
     };
-    return detail::run_grid(clips, g.k, o.tile, /*halo=*/1, o.threads, work, also, progress);
+    return detail::run_grid(clips, g.k, o.tile, /*halo=*/1, o.threads, work, also, progress, shard);
 }
 
 // The `count` smallest of the candidates, by position.
@@ -267,6 +268,44 @@ std::vector<Transition> refine(const std::vector<PointClouds>& clips, const Grid
     return out;
 }
 
+// The smallest `count` candidates of the store, with a second grid pass (over the same shard)
+// when the store did not keep that many.
+std::vector<Candidate> smallest_of_grid(const std::vector<PointClouds>& clips, const TransitionOptions& o,
+                                        const GridShape& g, CandidateStore& store, size_t count, int& passes) {
+    if (store.kept().size() >= count) return smallest(store.kept(), count);
+    CandidateStore again(std::numeric_limits<int64_t>::max(), o.ratio, false, store.bucket_of(int64_t(count)));
+    stream_grid(clips, o, g, again, {}, {});
+    passes = 2;
+    return smallest(again.kept(), count);
+}
+
+size_t selection_size(double ratio, int64_t minima) {
+    const size_t n = size_t(minima);
+    return std::min(n, size_t(std::ceil(ratio * double(n) - 1e-9)));
+}
+
+// A sharded build's selection: the `count` smallest of all shards' candidates are among each
+// shard's own `count` smallest, so every shard sends those and rank 0 takes the smallest of what
+// it gathers: the selection of one process. Candidates travel as raw bytes (12 each): the
+// processes of one job share a byte order.
+std::vector<Candidate> pooled_selection(const std::vector<PointClouds>& clips, const TransitionOptions& o,
+                                        const GridShape& g, CandidateStore& store, TransitionSearch& out) {
+    const ShardExchange& x = *o.exchange;
+    out.minima = x.sum(store.count());
+    out.pairs = x.sum(out.pairs);
+    const size_t count = selection_size(o.ratio, out.minima);
+    const std::vector<Candidate> mine =
+        smallest_of_grid(clips, o, g, store, std::min(count, size_t(store.count())), out.grid_passes);
+    std::vector<char> bytes(mine.size() * sizeof(Candidate));
+    if (!mine.empty()) std::memcpy(bytes.data(), mine.data(), bytes.size());
+    out.sent_bytes = int64_t(bytes.size());
+    const std::vector<char> all = x.gather(bytes);
+    if (x.shard.index != 0) return {};
+    std::vector<Candidate> pooled(all.size() / sizeof(Candidate));
+    if (!pooled.empty()) std::memcpy(pooled.data(), all.data(), pooled.size() * sizeof(Candidate));
+    return smallest(pooled, count);
+}
+
 void check_options(const std::vector<PointClouds>& clips, const TransitionOptions& o) {
     if (!(o.ratio > 0.0 && o.ratio <= 1.0))
         throw InputError("transitions: the selection ratio must be in (0, 1] (got " + std::to_string(o.ratio) + ")");
@@ -274,6 +313,10 @@ void check_options(const std::vector<PointClouds>& clips, const TransitionOption
         throw InputError("transitions: the threshold must be a finite number >= 0 (0 = no threshold)");
     if (o.min_gap < 0) throw InputError("transitions: min_gap must not be negative");
     if (o.max_candidates < 0) throw InputError("transitions: max_candidates must not be negative");
+    if (o.exchange && o.keep_minima)
+        throw InputError("transitions: a sharded build cannot list every local minimum (keep_minima)");
+    if (o.exchange && (!o.exchange->sum || !o.exchange->gather))
+        throw InputError("transitions: a sharded build needs both exchange functions");
     check_clips(clips, o.window);
     int64_t windows = 0;
     for (const PointClouds& c : clips) windows += c.frames - o.window + 1;
@@ -297,17 +340,12 @@ TransitionSearch find_transitions(const std::vector<PointClouds>& clips, const T
     CandidateStore store(o.max_candidates, o.ratio, o.keep_minima);
     out.grid = stream_grid(clips, o, g, store, also, progress);
     out.pairs = out.grid.pairs;
-    out.minima = store.count();
-    const size_t n = size_t(out.minima);
-    const size_t count = std::min(n, size_t(std::ceil(o.ratio * double(n) - 1e-9)));
     std::vector<Candidate> best;
-    if (store.kept().size() >= count) {
-        best = smallest(store.kept(), count);
-    } else {  // the kept ones do not cover the selection: collect every candidate up to its bucket
-        CandidateStore again(std::numeric_limits<int64_t>::max(), o.ratio, false, store.bucket_of(int64_t(count)));
-        stream_grid(clips, o, g, again, {}, {});
-        out.grid_passes = 2;
-        best = smallest(again.kept(), count);
+    if (o.exchange) {
+        best = pooled_selection(clips, o, g, store, out);
+    } else {
+        out.minima = store.count();
+        best = smallest_of_grid(clips, o, g, store, selection_size(o.ratio, out.minima), out.grid_passes);
     }
     out.selected = refine(clips, g, best, o.threads);
     if (o.keep_minima) {

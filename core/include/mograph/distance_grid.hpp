@@ -51,6 +51,14 @@ struct GridTile {
 };
 using TileVisitor = std::function<void(const GridTile&)>;
 
+// One process's share of the grid in a sharded build (e.g. one MPI rank of `count`): a contiguous
+// run of the task list (the upper half's tiles, in order) holding about 1/count of the work,
+// measured by tile area (the products' cost), not by rows, because clips differ in length.
+// Shards are disjoint and cover the grid, so their minima together are one process's minima.
+struct GridShard {
+    int index = 0, count = 1;
+};
+
 struct GridStats {
     int64_t pairs = 0;        // core window pairs visited
     double gemm_flops = 0;    // floating-point operations done in the GEMMs

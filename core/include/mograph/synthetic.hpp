@@ -3,6 +3,7 @@
 #pragma once
 #include <cstdint>
 #include <optional>
+#include <vector>
 
 #include "mograph/motion.hpp"
 
@@ -27,5 +28,10 @@ struct WalkerOptions {
 // Uses det:: trig only: bit-identical natively and in WASM. Throws InputError on bad options.
 // Result: format "synthetic", name "walker", unit "m".
 Motion make_walker(const WalkerOptions& options = {});
+
+// A synthetic database: `clips` seeded walkers (seeds 1..clips) of `seconds` each, at speeds from
+// 1.0 to 1.6 m/s and figure-8 widths from 6 to 12 m varied from clip to clip, so its graph joins
+// walks of many speeds and turn radii. Clips are named "walker-1" ... (the sharded-build data).
+std::vector<Motion> make_walker_corpus(int clips, double seconds);
 
 }  // namespace mograph

@@ -2,6 +2,7 @@
 // below a threshold and/or among the best fraction r of all local minima.
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "mograph/alignment.hpp"
@@ -20,6 +21,17 @@ struct Transition {
     PlanarTransform align;  // maps clip b's window onto clip a's (Eq.1); set for `selected` only
 };
 
+// How the processes of a sharded build (one per GridShard, e.g. MPI ranks) pool what their
+// shards found. Core knows no MPI: the CLI fills these in (cli/mpi_exchange.cpp). Every process
+// calls find_transitions with the same clips and options; rank 0 (shard.index 0) ends with the
+// selection, the others with an empty one. Both calls are collective: every process makes them.
+struct ShardExchange {
+    GridShard shard;
+    std::function<int64_t(int64_t)> sum;  // the sum of a value over all processes, on every one
+    // Every process's bytes, concatenated in shard order, on rank 0; empty on the others.
+    std::function<std::vector<char>(const std::vector<char>&)> gather;
+};
+
 struct TransitionOptions {
     int window = 10;         // k frames
     double ratio = 0.2;      // keep the best fraction of the local minima, in (0, 1]
@@ -32,6 +44,10 @@ struct TransitionOptions {
     // When the selection turns out to need more than were kept, a second grid pass finds them; the
     // result is the same either way (tests use a small budget to force that pass).
     int64_t max_candidates = 0;
+    // A sharded build: this process computes its shard of the grid only, and the shards' smallest
+    // candidates are gathered to rank 0, which selects and refines them. The same selection as
+    // one process, whatever the shard count. Not with keep_minima.
+    const ShardExchange* exchange = nullptr;
 };
 
 struct TransitionSearch {
@@ -40,6 +56,7 @@ struct TransitionSearch {
     std::vector<Transition> selected;      // the best ceil(ratio * minima) of them
     int64_t pairs = 0;                     // grid entries visited
     int grid_passes = 1;                   // 2 when the candidates kept did not cover the selection
+    int64_t sent_bytes = 0;                // sharded: candidate bytes this process sent to rank 0
     double seconds = 0;
     GridStats grid;                        // of the first pass
 };
