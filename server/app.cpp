@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "mograph/error.hpp"
+#include "mograph/grid_image.hpp"
 #include "mograph/hash.hpp"
 #include "mograph/motion_graph.hpp"
 #include "pipeline.hpp"
@@ -105,6 +106,7 @@ json App::health() const {
             {"workers", jobs_.workers()},
             {"builds_started", uint64_t(graph_builds_ + policy_trains_)},
             {"graph_builds", uint64_t(graph_builds_)},
+            {"grid_passes", grid_passes()},  // the core's count in this process: one per graph build
             {"policy_trains", uint64_t(policy_trains_)},
             {"jobs", {{"queued", jobs_.queued()}, {"started", jobs_.started()},
                       {"succeeded", jobs_.succeeded()}, {"failed", jobs_.failed()}}},
@@ -114,9 +116,12 @@ json App::health() const {
 }
 
 void App::answer_job(httplib::Response& res, const std::string& id, const std::string& kind,
-                     const std::string& url, bool stored, std::function<void(Job&)> work) {
+                     const std::string& url, bool stored, const std::vector<std::string>& deprecated,
+                     std::function<void(Job&)> work) {
     if (stored) {
-        send_json(res, 200, {{"id", id}, {"state", "done"}, {"url", url}});
+        json out = {{"id", id}, {"state", "done"}, {"url", url}};
+        if (!deprecated.empty()) out["deprecated"] = deprecated;
+        send_json(res, 200, out);
         return;
     }
     auto sub = jobs_.submit(id, kind, url, std::move(work));
@@ -127,6 +132,7 @@ void App::answer_job(httplib::Response& res, const std::string& id, const std::s
     json st = sub.job->status_json();
     std::string status_url = "/api/jobs/" + id;
     json out = {{"id", id}, {"state", st["state"]}, {"url", url}, {"status_url", status_url}};
+    if (!deprecated.empty()) out["deprecated"] = deprecated;  // old parameter names, still read
     res.set_header("Location", status_url);
     send_json(res, st["state"] == "done" ? 200 : 202, out);
 }
@@ -150,37 +156,42 @@ void App::post_graph(const httplib::Request& req, httplib::Response& res) {
         if (!d.is_string()) throw InputError("'datasets' must hold dataset id strings");
         ids.push_back(d.get<std::string>());
     }
-    json params = normalize_graph_params(body.value("params", json::object()));
+    const Normalized normalized = normalize_graph_params(body.value("params", json::object()));
+    const json& params = normalized.value;
     // Content id: what the graph is made of (bytes via their hashes, params, format versions).
     Hasher h;
     h.text("mograph-graph").value(kArtifactVersion).value(MotionGraph::kFormatVersion).text(params.dump());
     for (const auto& d : ids) h.text(datasets_.content_hash(d));
     std::string id = h.hex();
     bool stored = store_.has("graphs", id + ".json");
-    answer_job(res, id, "graph", "/api/graphs/" + id, stored, [this, id, ids, params](Job& job) {
-        if (store_.has("graphs", id + ".json")) return;  // built by an earlier attempt or process
-        ++graph_builds_;
-        std::vector<DatasetInput> inputs;
-        for (const auto& d : ids) inputs.push_back(datasets_.resolve(d));
-        auto files = build_graph_files(inputs, params, [&job](const std::string& s, double f) { job.progress(s, f); });
-        for (size_t i = 0; i < files.size(); ++i) {
-            if (i + 1 == files.size() && opt_.debug_build_delay_ms > 0) {
-                // Test hook: a window in which the process can be killed with some files written
-                // and the commit marker not yet.
-                job.progress("storing", 0.5);
-                std::this_thread::sleep_for(std::chrono::milliseconds(opt_.debug_build_delay_ms));
-            }
-            if (files[i].suffix == "json") {  // the summary names itself and its parts
-                json s = json::parse(files[i].bytes);
-                s["id"] = id;
-                std::string base = "/api/graphs/" + id;
-                s["urls"] = {{"summary", base}, {"grid", base + "/grid.png"}, {"motion", base + "/motion?clip=0"},
-                             {"graph", base + "/graph"}, {"policies", base + "/policies"}};
-                files[i].bytes = s.dump();
-            }
-            store_.write("graphs", id + "." + files[i].suffix, files[i].bytes);
+    answer_job(res, id, "graph", "/api/graphs/" + id, stored, normalized.deprecated,
+               [this, id, ids, params](Job& job) { build_graph(job, id, ids, params); });
+}
+
+// A graph job: build the files, then store them in order, the summary (the commit marker) last.
+void App::build_graph(Job& job, const std::string& id, const std::vector<std::string>& ids, const json& params) {
+    if (store_.has("graphs", id + ".json")) return;  // built by an earlier attempt or process
+    ++graph_builds_;
+    std::vector<DatasetInput> inputs;
+    for (const auto& d : ids) inputs.push_back(datasets_.resolve(d));
+    auto files = build_graph_files(inputs, params, [&job](const std::string& s, double f) { job.progress(s, f); });
+    for (size_t i = 0; i < files.size(); ++i) {
+        if (i + 1 == files.size() && opt_.debug_build_delay_ms > 0) {
+            // Test hook: a window in which the process can be killed with some files written
+            // and the commit marker not yet.
+            job.progress("storing", 0.5);
+            std::this_thread::sleep_for(std::chrono::milliseconds(opt_.debug_build_delay_ms));
         }
-    });
+        if (files[i].suffix == "json") {  // the summary names itself and its parts
+            json s = json::parse(files[i].bytes);
+            s["id"] = id;
+            std::string base = "/api/graphs/" + id;
+            s["urls"] = {{"summary", base}, {"grid", base + "/grid.png"}, {"grid_distances", base + "/grid.f32"},
+                         {"motion", base + "/motion?clip=0"}, {"graph", base + "/graph"}, {"policies", base + "/policies"}};
+            files[i].bytes = s.dump();
+        }
+        store_.write("graphs", id + "." + files[i].suffix, files[i].bytes);
+    }
 }
 
 std::string App::graph_summary(const std::string& id) {
@@ -245,6 +256,8 @@ void App::get_graph(const httplib::Request& req, httplib::Response& res, const s
     std::string name, type;
     if (part == "grid.png") {
         name = id + ".png", type = "image/png";
+    } else if (part == "grid.f32") {  // per-pixel block minima of the picture, little-endian float32
+        name = id + ".grid.f32", type = "application/octet-stream";
     } else if (part == "graph") {  // the whole graph, clips included (graph_io binary)
         name = id + ".graph", type = "application/octet-stream";
     } else {  // motion
@@ -257,8 +270,6 @@ void App::get_graph(const httplib::Request& req, httplib::Response& res, const s
     }
     if (not_modified(req, res, etag)) return;
     auto bytes = store_.read("graphs", name);
-    if (!bytes && part == "grid.png" && !kHasGridImage)
-        throw NotFound("this server build cannot draw distance-grid images yet");
     if (!bytes) throw NotFound("graph " + id + " has no " + part);
     res.status = 200;
     res.set_content(std::move(*bytes), type.c_str());
@@ -272,12 +283,13 @@ void App::post_policy(const httplib::Request& req, httplib::Response& res) {
             return send_error(res, 409, "graph " + graph + " is still being built (GET /api/jobs/" + graph + ")");
         throw NotFound("unknown graph '" + graph + "'");
     }
-    json spec = normalize_policy_spec(body);
+    const Normalized normalized = normalize_policy_spec(body);
+    const json& spec = normalized.value;
     Hasher h;
     h.text("mograph-policy").value(kArtifactVersion).text(graph).text(spec.dump());
     std::string id = h.hex();
     bool stored = store_.has("policies", id + ".json");
-    answer_job(res, id, "policy", "/api/policies/" + id, stored, [this, id, graph, spec](Job& job) {
+    answer_job(res, id, "policy", "/api/policies/" + id, stored, normalized.deprecated, [this, id, graph, spec](Job& job) {
         if (store_.has("policies", id + ".json")) return;
         ++policy_trains_;
         auto graph_bytes = store_.read("graphs", graph + ".graph");
@@ -349,9 +361,11 @@ void App::install(httplib::Server& srv) {
     srv.Post("/api/motions", guarded([this](const httplib::Request& q, httplib::Response& r) { post_motion(q, r); }));
     srv.Post("/api/graphs", guarded([this](const httplib::Request& q, httplib::Response& r) { post_graph(q, r); }));
     srv.Get("/api/graphs/" + hex, guarded([this](const httplib::Request& q, httplib::Response& r) { get_graph(q, r, ""); }));
-    for (std::string part : {"grid.png", "motion", "graph"}) {
-        std::string pattern = "/api/graphs/" + hex + "/" + (part == "grid.png" ? std::string("grid\\.png") : part);
-        srv.Get(pattern, guarded([this, part](const httplib::Request& q, httplib::Response& r) { get_graph(q, r, part); }));
+    const std::pair<std::string, std::string> parts[] = {
+        {"grid.png", "grid\\.png"}, {"grid.f32", "grid\\.f32"}, {"motion", "motion"}, {"graph", "graph"}};
+    for (const auto& p : parts) {
+        const std::string part = p.first;
+        srv.Get("/api/graphs/" + hex + "/" + p.second, guarded([this, part](const httplib::Request& q, httplib::Response& r) { get_graph(q, r, part); }));
     }
     srv.Post("/api/graphs/" + hex + "/policies", guarded([this](const httplib::Request& q, httplib::Response& r) { post_policy(q, r); }));
     srv.Get("/api/policies/" + hex, guarded([this](const httplib::Request& q, httplib::Response& r) { get_policy(q, r); }));

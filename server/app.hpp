@@ -11,6 +11,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -54,15 +55,19 @@ public:
 private:
     void post_motion(const httplib::Request&, httplib::Response&);
     void post_graph(const httplib::Request&, httplib::Response&);
+    void build_graph(Job& job, const std::string& id, const std::vector<std::string>& datasets,
+                     const nlohmann::json& params);
     void get_graph(const httplib::Request&, httplib::Response&, const std::string& part);
     void post_policy(const httplib::Request&, httplib::Response&);
     void get_policy(const httplib::Request&, httplib::Response&);
     void get_rollout(const httplib::Request&, httplib::Response&);
     void get_job(const httplib::Request&, httplib::Response&);
 
-    // 200 + the artifact's url when it is stored; else a job (202 + status url), or 503.
+    // 200 + the artifact's url when it is stored; else a job (202 + status url), or 503. The
+    // reply lists `deprecated` parameter names the request used.
     void answer_job(httplib::Response& res, const std::string& id, const std::string& kind,
-                    const std::string& url, bool stored, std::function<void(Job&)> work);
+                    const std::string& url, bool stored, const std::vector<std::string>& deprecated,
+                    std::function<void(Job&)> work);
     std::string graph_summary(const std::string& id);  // "" when the graph is not stored
     std::shared_ptr<const MotionGraph> loaded_graph(const std::string& id);  // throws NotFound
 

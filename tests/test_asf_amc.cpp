@@ -11,6 +11,8 @@
 #include "mograph/asf_amc.hpp"
 #include "mograph/error.hpp"
 #include "mograph/kinematics.hpp"
+#include "mograph/limits.hpp"
+#include "number_tokens.hpp"
 #include "test_support.hpp"
 
 using namespace mograph;
@@ -306,13 +308,14 @@ TEST(AsfAmc, TruncationsOfTheTinyAmcFail) {
 TEST(AsfAmc, LimitsGiveClearErrors) {
     // More bones than the cap.
     std::string many = ":bonedata\n";
-    for (int i = 0; i <= kMaxAsfBones; ++i)
+    const int max_bones = Limits{}.max_joints;
+    for (int i = 0; i <= max_bones; ++i)
         many += "begin\nname b" + std::to_string(i) + "\ndirection 1 0 0\nlength 1\nend\n";
     ParseError e = expect_parse_error([&] { parse_asf(many, "many.asf"); }, "many.asf");
     EXPECT_NE(e.reason.find("10000"), std::string::npos) << e.what();
-    EXPECT_EQ(e.line, 1 + 5L * kMaxAsfBones + 1);
+    EXPECT_EQ(e.line, 1 + 5L * max_bones + 1);
     // A line longer than 1 MiB.
-    std::string longline = ":version 1.10\n:name " + std::string(kMaxAsfAmcLineBytes + 1, 'x') + "\n";
+    std::string longline = ":version 1.10\n:name " + std::string(Limits{}.max_line_bytes + 1, 'x') + "\n";
     e = expect_parse_error([&] { parse_asf(longline, "long.asf"); }, "long.asf");
     EXPECT_EQ(e.line, 2);
     // Bad options are InputError, not a crash.
@@ -506,4 +509,57 @@ TEST(AsfAmc, Cmu16TurnsAgreeWithTravel) {
         EXPECT_LT(turn_rot * deg, t.hi);
         EXPECT_NEAR(turn_rot * deg, turn_travel * deg, 30);
     }
+}
+
+// ---- the number grammar (text_scan.hpp), a byte order mark -----------------------------------
+
+namespace {
+// The tiny skeleton with its root position's x (line 15) replaced by `x`.
+std::string tiny_asf_with_root_x(const std::string& x) { return replace(tiny_asf(), "position 0 0 0", "position " + x + " 0 0"); }
+// The tiny motion with frame 1's root TX (line 5) replaced by `x`.
+std::string tiny_amc_with_root_x(const std::string& x) { return replace(tiny_amc(), "root 0 0 0 0 0 0", "root " + x + " 0 0 0 0 0"); }
+std::vector<std::string> all_accepted() {
+    std::vector<std::string> ok = test::accepted_numbers();
+    for (const std::string& t : test::signed_numbers()) ok.push_back(t);
+    return ok;
+}
+}  // namespace
+
+TEST(AsfAmc, NumberGrammar) {
+    const AsfSkeleton s = parse_asf(tiny_asf(), "tiny.asf");
+    AmcOptions metres;
+    metres.unit_scale = 1;
+    for (const std::string& t : all_accepted()) {
+        SCOPED_TRACE(t);
+        EXPECT_EQ(parse_asf(tiny_asf_with_root_x(t), "tiny.asf").root_position.x(), test::strtod_value(t));
+        EXPECT_EQ(parse_amc(tiny_amc_with_root_x(t), s, "tiny.amc", metres).root_position[0].x(), test::strtod_value(t));
+    }
+    // Hexadecimal ("0x10") was read by strtod before text_scan.hpp; now it is not a number either.
+    const std::pair<std::vector<std::string>, std::string> refused[] = {
+        {test::not_numbers(), "expected a number"}, {test::non_finite_numbers(), "expected a finite number"}};
+    for (const auto& [tokens, expected] : refused)
+        for (const std::string& t : tokens) {
+            SCOPED_TRACE(t);
+            ParseError e = expect_parse_error([&] { parse_asf(tiny_asf_with_root_x(t), "tiny.asf"); }, "tiny.asf");
+            EXPECT_EQ(std::string(e.what()), "tiny.asf:15: root position: " + expected + ", got '" + t + "'");
+            e = expect_parse_error([&] { parse_amc(tiny_amc_with_root_x(t), s, "tiny.amc"); }, "tiny.amc");
+            EXPECT_EQ(std::string(e.what()), "tiny.amc:5: bone 'root': " + expected + ", got '" + t + "'");
+        }
+    // Limits may be infinite (tiny.asf has "(-inf inf)"), never NaN.
+    EXPECT_NO_THROW(parse_asf(replace(tiny_asf(), "(-180.0 180.0)", "(-Infinity 1e999)"), "tiny.asf"));
+    ParseError e = expect_parse_error([&] { parse_asf(replace(tiny_asf(), "(-180.0 180.0)", "(nan 1)"), "tiny.asf"); }, "tiny.asf");
+    EXPECT_EQ(std::string(e.what()), "tiny.asf:32: a limit: expected a finite number, got 'nan'");
+}
+
+// A UTF-8 byte order mark at the start is skipped, as BVH always did (before text_scan.hpp an
+// ASF or AMC file with one was refused at line 1).
+TEST(AsfAmc, ByteOrderMarkIsSkipped) {
+    const AsfSkeleton plain = parse_asf(tiny_asf(), "tiny.asf");
+    const AsfSkeleton bom = parse_asf("\xEF\xBB\xBF" + tiny_asf(), "tiny.asf");
+    ASSERT_EQ(bom.bones.size(), plain.bones.size());
+    for (size_t b = 0; b < bom.bones.size(); ++b) EXPECT_EQ(bom.bones[b].name, plain.bones[b].name);
+    const Motion a = parse_amc(tiny_amc(), plain, "tiny.amc"), b = parse_amc("\xEF\xBB\xBF" + tiny_amc(), plain, "tiny.amc");
+    ASSERT_EQ(a.frames(), b.frames());
+    EXPECT_EQ(a.root_position, b.root_position);
+    for (size_t i = 0; i < a.rotation.size(); ++i) EXPECT_EQ(a.rotation[i].coeffs(), b.rotation[i].coeffs());
 }

@@ -12,6 +12,8 @@
 
 #include "mograph/error.hpp"
 #include "mograph/grid_digest.hpp"
+#include "mograph/grid_image.hpp"
+#include "mograph/params_json.hpp"
 #include "mograph/session.hpp"
 
 using emscripten::val;
@@ -69,11 +71,7 @@ public:
         std::vector<mograph::NamedBytes> files;
         files.swap(staged_);
         return guarded([&] {
-            mograph::LoadOptions o;
-            json opt = parse(options_json);
-            o.bvh_unit_scale = opt.value("bvh_unit_scale", 0.0);
-            o.drop_tpose = opt.value("drop_tpose", false);
-            o.amc_fps = opt.value("amc_fps", 120.0);
+            const mograph::LoadOptions o = mograph::load_options_from_json(parse(options_json));
             return json_val({{"motions", s_.load_files(files, o)}});
         });
     }
@@ -90,28 +88,15 @@ public:
             return json_val(s_.build_graph(parse(params), p));
         });
     }
-    val gridImage(int max_size) {
+    // The picture the last buildGraph painted from its own grid pass: grid_json's fields plus
+    // png (Uint8Array) and distances (Float32Array, per pixel: its block's minimum).
+    val gridImage() {
         return guarded([&] {
-            mograph::Session::GridPicture g = s_.grid_image(max_size);
-            val o = val::object();
-            std::vector<uint8_t> png(g.png.begin(), g.png.end());
-            o.set("png", typed_copy("Uint8Array", png));
-            o.set("width", g.width);
-            o.set("height", g.height);
-            o.set("block", g.block);
-            o.set("window", g.window);
-            o.set("greyScale", g.grey_scale);
-            o.set("localMinima", g.local_minima);
-            o.set("selected", g.selected);
+            const mograph::GridImage& g = s_.grid_image();
+            val o = json_val(mograph::grid_json(g));
+            const std::string png = mograph::encode_png(g);
+            o.set("png", typed_copy("Uint8Array", std::vector<uint8_t>(png.begin(), png.end())));
             o.set("distances", typed_copy("Float32Array", g.distance));
-            o.set("exact", typed_copy("Uint8Array", g.exact));
-            o.set("rowClip", typed_copy("Int32Array", g.row_clip));
-            o.set("rowFrame", typed_copy("Int32Array", g.row_frame));
-            o.set("colClip", typed_copy("Int32Array", g.col_clip));
-            o.set("colFrame", typed_copy("Int32Array", g.col_frame));
-            val names = val::array();
-            for (const auto& n : g.clip_names) names.call<void>("push", n);
-            o.set("clipNames", names);
             return o;
         });
     }
@@ -125,7 +110,6 @@ public:
         });
     }
     val graphSummary() { return guarded([&] { return json_val(s_.graph_summary()); }); }
-    val graphView() { return guarded([&] { return json_val(s_.graph_view_json()); }); }
     val graphJson() { return guarded([&] { return val(s_.graph_json()); }); }
     val loadGraph(const std::string& bytes, const std::string& name) {
         return guarded([&] { return json_val(s_.load_graph(bytes, name)); });
@@ -176,9 +160,13 @@ private:
     std::vector<mograph::NamedBytes> staged_;
 };
 
+// Grid passes made by this module (one per buildGraph): the page's appStatus.gridPasses.
+double grid_passes_js() { return double(mograph::grid_passes()); }
+
 }  // namespace
 
 EMSCRIPTEN_BINDINGS(mograph) {
+    emscripten::function("gridPasses", &grid_passes_js);
     emscripten::class_<JsSession>("Session")
         .constructor<>()
         .function("loadWalker", &JsSession::loadWalker)
@@ -195,7 +183,6 @@ EMSCRIPTEN_BINDINGS(mograph) {
         .function("gridImage", &JsSession::gridImage)
         .function("gridDigest", &JsSession::gridDigest)
         .function("graphSummary", &JsSession::graphSummary)
-        .function("graphView", &JsSession::graphView)
         .function("graphJson", &JsSession::graphJson)
         .function("loadGraph", &JsSession::loadGraph)
         .function("rollout", &JsSession::rollout)
