@@ -125,6 +125,19 @@ find_package(CLI11 REQUIRED)
 file(GLOB MOGRAPH_CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
 add_executable(mograph ${MOGRAPH_CLI_SOURCES})
 target_link_libraries(mograph PRIVATE mograph_core CLI11::CLI11 Threads::Threads)
+# Sharded graph builds (`mpirun -np N mograph graph build`) when an MPI is found (Debian:
+# openmpi-bin libopenmpi-dev). Not under the sanitizers: Open MPI's own allocations at exit read
+# as leaks there, and the sharded path is the same core code the thread-sharded tests run.
+option(MOGRAPH_MPI "mpirun -np N mograph graph build: the grid's tiles over N ranks, when MPI is found" ON)
+if(MOGRAPH_MPI AND NOT MOGRAPH_SANITIZE)
+  find_package(MPI COMPONENTS CXX QUIET)
+endif()
+if(MPI_CXX_FOUND)
+  target_link_libraries(mograph PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(mograph PRIVATE MOGRAPH_HAVE_MPI)
+  set(MOGRAPH_HAVE_MPI ON)
+  message(STATUS "mograph: MPI sharded builds on (${MPI_CXX_LIBRARY_VERSION_STRING})")
+endif()
 
 # ---- tests: mograph_add_test() makes one GoogleTest program (used here and in server/) -------
 enable_testing()
@@ -165,6 +178,9 @@ endforeach()
 file(GLOB MOGRAPH_CLI_TEST_SOURCES CONFIGURE_DEPENDS tests/cli/test_*.cpp)
 foreach(src ${MOGRAPH_CLI_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
+  if(name STREQUAL "test_cli_mpi" AND NOT MOGRAPH_HAVE_MPI)
+    continue()  # needs mpirun and an MPI build
+  endif()
   mograph_add_test(${name} SOURCES ${src} LIBRARIES mograph_core
                    DEFINITIONS MOGRAPH_CLI="$<TARGET_FILE:mograph>" DEPENDS mograph)
 endforeach()

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "mpi_exchange.hpp"
 #include "mograph/error.hpp"
 #include "mograph/file_io.hpp"
 #include "mograph/graph_build.hpp"
@@ -22,6 +23,7 @@ struct InputArgs {
     std::vector<std::string> files;
     bool walker = false;
     double walker_seconds = 20.0;
+    int walkers = 0;
     bool drop_tpose = false;
     double unit = 0;
     double amc_fps = 120;
@@ -30,12 +32,15 @@ struct InputArgs {
         cmd->add_option("files", files, "BVH, C3D, or an ASF followed by its AMC files (none: the built-in walker)");
         cmd->add_flag("--walker", walker, "use the built-in walker (also the default without files)");
         cmd->add_option("--walker-seconds", walker_seconds, "length of the built-in walker clip");
+        cmd->add_option("--walkers", walkers, "a synthetic database instead: this many walkers of varied speed and turns, "
+                                              "--walker-seconds each");
         cmd->add_flag("--drop-tpose", drop_tpose, "drop the first BVH frame (the T-pose of the cgspeed conversions)");
         cmd->add_option("--unit", unit, "metres per BVH unit (default: detected from the skeleton's height)");
         cmd->add_option("--amc-fps", amc_fps, "frame rate of AMC files (they store none; CMU: 120)");
     }
     std::vector<Motion> load() const {
         std::vector<Motion> clips;
+        if (walkers > 0) return make_walker_corpus(walkers, walker_seconds);
         if (walker || files.empty()) {
             WalkerOptions o;
             o.seconds = walker_seconds;
@@ -64,22 +69,40 @@ struct GraphArgs {
     }
 };
 
+// One line per rank of a sharded build (stderr, so it never mixes with rank 0's report).
+void print_rank_line(const MpiJob& mpi, const GraphBuildReport& r) {
+    double grid_s = 0;
+    for (auto& [stage, sec] : r.stage_seconds)
+        if (stage == "grid") grid_s = sec;
+    std::fprintf(stderr, "rank %d: %lld window pairs (%.1f %%), grid %.2f s, sent %lld bytes, peak memory %.0f MB\n",
+                 mpi.rank(), (long long)r.shard_pairs, r.pairs ? 100.0 * double(r.shard_pairs) / double(r.pairs) : 0.0,
+                 grid_s, (long long)r.sent_bytes, peak_rss_mb());
+}
+
 void run_build(const InputArgs& in, const GraphArgs& ga, const std::string& out) {
     const std::string ext = out.size() >= 4 ? out.substr(out.size() - 4) : "";
     const bool binary = ext == ".bin";
     if (!binary && (out.size() < 5 || out.substr(out.size() - 5) != ".json"))
         throw InputError("-o " + out + ": the graph file must end in .json or .bin");
+    MpiJob& mpi = mpi_job();  // under mpirun: every rank reads the inputs and computes its shard
+    const bool root = mpi.rank() == 0;
     double t0 = now_seconds();
     std::vector<Motion> clips = in.load();
     const double load_s = now_seconds() - t0;
     int source_frames = 0;
     for (auto& m : clips) source_frames += m.frames();
-    std::printf("loaded %zu clip(s), %d frames, in %.2f s\n", clips.size(), source_frames, load_s);
+    if (root) std::printf("loaded %zu clip(s), %d frames, in %.2f s\n", clips.size(), source_frames, load_s);
+    if (root && mpi.active()) std::printf("sharded over %d rank(s)\n", mpi.size());
 
-    ProgressBar bar;
+    ProgressBar bar(root);  // progress from rank 0 only
     GraphBuildReport r;
-    MotionGraph g = build_motion_graph(clips, ga.params, std::ref(bar), &r);
+    MotionGraph g = build_motion_graph(clips, ga.params, std::ref(bar), &r, nullptr, mpi.exchange());
     bar.done();
+    if (mpi.active()) {
+        std::fflush(stdout);
+        print_rank_line(mpi, r);
+    }
+    if (!root) return;  // rank 0 writes the graph
     std::printf("resampled to %g fps: %d frames; window %d frames, blend %d frames\n", ga.params.fps, r.frames,
                 r.window_frames, r.blend_frames);
     std::printf("grid: %lld window pairs, %d local minima, %d selected (ratio %g%s)\n", (long long)r.pairs,
@@ -100,6 +123,7 @@ void run_build(const InputArgs& in, const GraphArgs& ga, const std::string& out)
 
 void run_grid_image(const InputArgs& in, const GraphArgs& ga, const std::string& out, int size) {
     if (size < 16 || size > 8192) throw InputError("--size must be between 16 and 8192 pixels");
+    if (mpi_job().size() > 1) throw InputError("grid-image draws the whole grid in one process: run it without mpirun");
     std::vector<Motion> clips = in.load();
     std::vector<PointClouds> clouds;
     for (auto& m : clips) clouds.push_back(motion_points(m.fps == ga.params.fps ? m : resample(m, ga.params.fps)));

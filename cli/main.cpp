@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "commands.hpp"
+#include "mpi_exchange.hpp"
 #include "mograph/error.hpp"
 
 namespace mograph::cli {
@@ -51,22 +52,31 @@ void ProgressBar::done() {
 }  // namespace mograph::cli
 
 int main(int argc, char** argv) {
+    mograph::cli::MpiJob mpi(&argc, &argv);  // a no-op unless started by mpirun
     CLI::App app{"mograph: motion graphs from motion capture, and reinforcement learning to walk them"};
     app.require_subcommand(1);
     auto& reg = mograph::cli::registry();
     std::sort(reg.begin(), reg.end());
     for (auto& [name, setup] : reg) setup(app);
+    // Under mpirun every rank meets the same bad input, and rank 0 alone says so; a failure once
+    // the ranks exchange data is one rank's own, so it speaks and aborts the job.
+    auto fail = [&](int code, const std::string& message) {
+        if (mpi.rank() == 0 || !mpi.active()) std::cerr << message << "\n";
+        else if (mpi.exchanged()) std::cerr << "rank " << mpi.rank() << ": " << message << "\n";
+        if (mpi.active()) mpi.fail(code);
+        return code;
+    };
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        int code = app.exit(e);
-        return code == 0 ? 0 : 2;
+        int code = mpi.rank() == 0 ? app.exit(e) : (e.get_exit_code() == 0 ? 0 : 2);
+        code = code == 0 ? 0 : 2;
+        if (mpi.active() && code != 0) mpi.fail(code);
+        return code;
     } catch (const mograph::InputError& e) {
-        std::cerr << "mograph: " << e.what() << "\n";
-        return 2;
+        return fail(2, std::string("mograph: ") + e.what());
     } catch (const std::exception& e) {
-        std::cerr << "mograph: error: " << e.what() << "\n";
-        return 1;
+        return fail(1, std::string("mograph: error: ") + e.what());
     }
     return 0;
 }

@@ -265,14 +265,18 @@ void edge_motion(const Vec3& from_pos, const Quat& from_rot, const Vec3& to_pos,
 }
 
 MotionGraph build_motion_graph(const std::vector<Motion>& input, const GraphParams& params,
-                               const Progress& progress, GraphBuildReport* report_out, GridPainter* grid) {
+                               const Progress& progress, GraphBuildReport* report_out, GridPainter* grid,
+                               const ShardExchange* shard) {
     const auto t0 = std::chrono::steady_clock::now();
     check_inputs(input, params);
     GraphBuildReport report;
     StageClock clock{report, progress};
     MotionGraph g;
     g.params = params;
-    const TransitionOptions search_options = transition_options(params);
+    TransitionOptions search_options = transition_options(params);
+    if (shard && grid) throw InputError("graph: the grid picture needs the whole grid in one process, not a shard of it");
+    search_options.exchange = shard;
+    if (shard) search_options.threads = shard->threads;
     report.window_frames = search_options.window;
     report.blend_frames = g.blend_frames();
     check_frame_lengths(report.window_frames, report.blend_frames, params.fps);
@@ -286,13 +290,17 @@ MotionGraph build_motion_graph(const std::vector<Motion>& input, const GraphPara
     // 3. The Eq.1 distance grid, local minima, threshold and ratio: the one grid pass.
     const TransitionSearch search = grid_pass(clouds, search_options, progress, grid);
     report.pairs = search.pairs;
+    report.shard_pairs = search.grid.pairs;
+    report.sent_bytes = search.sent_bytes;
     report.local_minima = int(search.minima);
     report.selected = int(search.selected.size());
     clock.end("grid");
     // 4. Nodes and edges, 5. the largest strongly connected component.
     const std::vector<Transition> usable = usable_transitions(search.selected, g.clips, report.blend_frames, report);
     if (usable.empty()) {
-        report.message = no_transition_reason(report, params);
+        report.message = shard && shard->shard.index != 0 ? "shard " + std::to_string(shard->shard.index) +
+                                                                 " of a sharded build: rank 0 holds the graph"
+                                                           : no_transition_reason(report, params);
         report.stage_seconds.push_back({"edges", 0.0});
         report.stage_seconds.push_back({"scc", 0.0});
     } else {

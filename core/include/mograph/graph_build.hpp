@@ -18,6 +18,8 @@ struct GraphBuildReport {
     int frames = 0;                  // all clips' frames after resampling to params.fps
     int window_frames = 0, blend_frames = 0;
     int64_t pairs = 0;               // grid entries evaluated
+    int64_t shard_pairs = 0;         // sharded: the entries this process computed (else = pairs)
+    int64_t sent_bytes = 0;          // sharded: candidate bytes this process sent to rank 0
     int local_minima = 0;            // 8-neighbour local minima (below the threshold, if any)
     int selected = 0;                // transitions kept by the ratio
     int transitions_skipped = 0;     // selected but the blend does not fit inside the clips
@@ -41,11 +43,14 @@ TransitionOptions transition_options(const GraphParams& params);
 // frames or shorter than the window or the blend, NaN, clips with different skeletons, bad
 // parameters) throws InputError naming the clip. If no transition survives, returns a graph with
 // the clips but no nodes or edges and says why in report->message.
+// `shard`, if given, makes this one process of a sharded build (transitions.hpp: every process
+// calls this with the same clips and parameters; rank 0 gets the graph, the others an empty one
+// with report->message set); not with `grid`.
 // `grid`, if given, paints the distance-grid picture from the build's own grid pass (the tiles
 // stream through it once; nothing is computed twice): afterwards grid->image() holds it.
 MotionGraph build_motion_graph(const std::vector<Motion>& clips, const GraphParams& params,
                                const Progress& progress = {}, GraphBuildReport* report = nullptr,
-                               GridPainter* grid = nullptr);
+                               GridPainter* grid = nullptr, const ShardExchange* shard = nullptr);
 
 // Ground displacement (dx, dz) of `to` relative to `from` in from's heading frame, and the
 // heading change wrapped to (-pi, pi] (GraphEdge's convention).

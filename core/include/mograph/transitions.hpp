@@ -27,6 +27,7 @@ struct Transition {
 // selection, the others with an empty one. Both calls are collective: every process makes them.
 struct ShardExchange {
     GridShard shard;
+    int threads = 0;  // grid workers of this process (0 = hardware): ranks sharing a node split its cores
     std::function<int64_t(int64_t)> sum;  // the sum of a value over all processes, on every one
     // Every process's bytes, concatenated in shard order, on rank 0; empty on the others.
     std::function<std::vector<char>(const std::vector<char>&)> gather;

@@ -1,0 +1,112 @@
+#include "mpi_exchange.hpp"
+
+#include <algorithm>
+#include <cstdlib>
+#include <thread>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+#include <vector>
+#include <sys/resource.h>
+
+#ifdef MOGRAPH_HAVE_MPI
+#include <mpi.h>
+#endif
+
+namespace mograph::cli {
+
+namespace {
+MpiJob* g_job = nullptr;
+
+bool started_by_launcher() {
+    for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK", "MPI_LOCALNRANKS"})
+        if (std::getenv(v)) return true;
+    return false;
+}
+}  // namespace
+
+double peak_rss_mb() {
+    struct rusage ru {};
+    getrusage(RUSAGE_SELF, &ru);
+    return double(ru.ru_maxrss) / 1024.0;  // kilobytes on Linux
+}
+
+MpiJob& mpi_job() {
+    static MpiJob none(nullptr, nullptr);
+    return g_job ? *g_job : none;
+}
+
+MpiJob::MpiJob(int* argc, char*** argv) {
+#ifdef MOGRAPH_HAVE_MPI
+    if (argc && started_by_launcher()) {
+        MPI_Init(argc, argv);
+        MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+        MPI_Comm_size(MPI_COMM_WORLD, &size_);
+        launched_ = true;
+    }
+#else
+    (void)argc;
+    (void)argv;
+#endif
+    if (argc) g_job = this;
+}
+
+MpiJob::~MpiJob() {
+#ifdef MOGRAPH_HAVE_MPI
+    if (launched_) MPI_Finalize();
+#endif
+    if (g_job == this) g_job = nullptr;
+}
+
+const ShardExchange* MpiJob::exchange() {
+#ifdef MOGRAPH_HAVE_MPI
+    if (!launched_) return nullptr;
+    if (!exchange_) {
+        exchange_ = std::make_unique<ShardExchange>();
+        exchange_->shard = {rank_, size_};
+        // Ranks on one node share its cores (Open MPI says how many ranks this node runs).
+        const char* local = std::getenv("OMPI_COMM_WORLD_LOCAL_SIZE");
+        const int on_node = local ? std::max(1, std::atoi(local)) : 1;
+        exchange_->threads = std::max(1, int(std::thread::hardware_concurrency()) / on_node);
+        exchange_->sum = [this](int64_t v) {
+            exchanged_ = true;
+            long long in = v, out = 0;
+            MPI_Allreduce(&in, &out, 1, MPI_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
+            return int64_t(out);
+        };
+        exchange_->gather = [this](const std::vector<char>& bytes) {
+            exchanged_ = true;
+            if (bytes.size() > size_t(1) << 30) throw std::runtime_error("sharded build: more than 1 GiB of candidates on one rank");
+            int n = int(bytes.size());
+            std::vector<int> counts(rank_ == 0 ? size_ : 0), offsets(counts.size());
+            MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+            std::vector<char> all;
+            if (rank_ == 0) {
+                long long total = 0;
+                for (int r = 0; r < size_; ++r) {
+                    offsets[r] = int(total);
+                    total += counts[r];
+                }
+                if (total > (1LL << 31) - 1) throw std::runtime_error("sharded build: more than 2 GiB of candidates in all");
+                all.resize(size_t(total));
+            }
+            MPI_Gatherv(bytes.data(), n, MPI_CHAR, all.data(), counts.data(), offsets.data(), MPI_CHAR, 0, MPI_COMM_WORLD);
+            return all;
+        };
+    }
+    return exchange_.get();
+#else
+    return nullptr;
+#endif
+}
+
+void MpiJob::fail(int code) {
+#ifdef MOGRAPH_HAVE_MPI
+    if (launched_ && exchanged_) MPI_Abort(MPI_COMM_WORLD, code);
+    if (launched_) MPI_Finalize();
+    launched_ = false;
+#endif
+    std::exit(code);
+}
+
+}  // namespace mograph::cli

@@ -1,0 +1,73 @@
+// `mpirun -np N mograph graph build`: the sharded build writes the same graph bytes as one
+// process, for N = 1, 2 and 3 (uneven shards), on a synthetic corpus and on CMU subject 16.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <string>
+#include <sys/wait.h>
+
+#include "test_support.hpp"
+
+namespace {
+
+using mograph::test::read_file;
+using mograph::test::scratch_dir;
+
+int run(const std::string& cmd, std::string& output) {
+    const std::string log = scratch_dir() + "cmd.log";
+    const int status = std::system((cmd + " > " + log + " 2>&1").c_str());
+    output = read_file(log);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string mpirun(int ranks) {
+    return "mpirun --oversubscribe --allow-run-as-root -np " + std::to_string(ranks) + " " + MOGRAPH_CLI;
+}
+
+// Builds `inputs` in process and with 1, 2 and 3 ranks; every file must hold the same bytes.
+void expect_same_bytes_sharded(const std::string& inputs) {
+    const std::string dir = scratch_dir();
+    std::string out;
+    ASSERT_EQ(run(std::string(MOGRAPH_CLI) + " graph build " + inputs + " -o " + dir + "one.bin", out), 0) << out;
+    const std::string one = read_file(dir + "one.bin");
+    ASSERT_GT(one.size(), 100u);
+    for (int n : {1, 2, 3}) {
+        const std::string file = dir + "np" + std::to_string(n) + ".bin";
+        ASSERT_EQ(run(mpirun(n) + " graph build " + inputs + " -o " + file, out), 0) << out;
+        EXPECT_NE(out.find("sharded over " + std::to_string(n) + " rank"), std::string::npos) << out;
+        for (int r = 0; r < n; ++r)  // every rank says what it computed and sent
+            EXPECT_NE(out.find("rank " + std::to_string(r) + ":"), std::string::npos) << out;
+        EXPECT_TRUE(read_file(file) == one) << "-np " << n << " wrote other bytes than one process\n" << out;
+    }
+}
+
+}  // namespace
+
+TEST(MpiBuild, WalkerCorpusSameBytesAsOneProcess) {
+    expect_same_bytes_sharded("--walkers 6 --walker-seconds 30");
+}
+
+TEST(MpiBuild, Cmu16SameBytesAsOneProcess) {
+    std::string files = mograph::test::mocap("cmu/asf_amc/16.asf");
+    MOGRAPH_REQUIRE_MOCAP("cmu/asf_amc/16.asf");
+    for (const char* t : {"12", "13", "14", "15", "16", "17", "18", "24", "26", "29"}) {
+        const std::string amc = std::string("cmu/asf_amc/16_") + t + ".amc";
+        MOGRAPH_REQUIRE_MOCAP(amc);
+        files += " " + mograph::test::mocap(amc);
+    }
+    expect_same_bytes_sharded(files);
+}
+
+TEST(MpiBuild, BadInputFailsOnEveryRankWithTheFileNamed) {
+    std::string out;
+    const std::string bad = scratch_dir() + "bad.bvh";
+    ASSERT_EQ(std::system(("printf 'HIERARCHY\\nROOT x\\n' > " + bad).c_str()), 0);
+    EXPECT_NE(run(mpirun(2) + " graph build " + bad + " -o " + scratch_dir() + "g.bin", out), 0) << out;
+    EXPECT_NE(out.find("bad.bvh"), std::string::npos) << out;
+}
+
+TEST(MpiBuild, GridPictureIsRefusedWhenSharded) {
+    std::string out;
+    EXPECT_EQ(run(mpirun(2) + " graph grid-image --walker-seconds 8 -o " + scratch_dir() + "g.png", out), 2) << out;
+    EXPECT_NE(out.find("one process"), std::string::npos) << out;
+}
