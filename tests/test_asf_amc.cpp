@@ -529,6 +529,8 @@ TEST(AsfAmc, NumberGrammar) {
     const AsfSkeleton s = parse_asf(tiny_asf(), "tiny.asf");
     AmcOptions metres;
     metres.unit_scale = 1;
+    LimitsOverride o;  // the grammar's values, not coordinates: 1e29 m roots are absurd but well formed here
+    limits().max_coordinate_m = HUGE_VAL;
     for (const std::string& t : all_accepted()) {
         SCOPED_TRACE(t);
         EXPECT_EQ(parse_asf(tiny_asf_with_root_x(t), "tiny.asf").root_position.x(), test::strtod_value(t));

@@ -618,12 +618,20 @@ TEST(BvhOrders, ThreeChannelRoots) {
                              "    End Site\n    {\n      OFFSET 0 1 0\n    }\n  }\n}\nMOTION\nFrames: 1\nFrame Time: 0.5\n";
     BvhOptions opt;
     opt.unit_scale = 1;
-    Motion p = parse_bvh("HIERARCHY\nROOT a\n{\n  OFFSET 1 0 0\n  CHANNELS 3 Zposition Xposition Yposition\n" + tail +
-                             "3 4 5 0 0 90\n", "pos.bvh", opt);
+    opt.positions = BvhPositions::Add;  // (X 4, Y 5, Z 3) is nearer OFFSET (1, 0, 0) than 0: auto would replace
+    const std::string pos_text = "HIERARCHY\nROOT a\n{\n  OFFSET 1 0 0\n  CHANNELS 3 Zposition Xposition Yposition\n" +
+                                 tail + "3 4 5 0 0 90\n";
+    Motion p = parse_bvh(pos_text, "pos.bvh", opt);
     auto fp = forward_kinematics(p, 0);
     expect_near(fp[0], {1 + 4, 5, 3}, 1e-12, "root = offset + (X 4, Y 5, Z 3)");
     expect_near(fp[2], {1 + 4 - 1, 6, 3}, 1e-12, "b turned 90 degrees about z: (0,1,0) -> (-1,0,0)");
     EXPECT_EQ(p.fps, 2.0);
+    for (BvhPositions rule : {BvhPositions::Replace, BvhPositions::Auto}) {
+        BvhOptions o = opt;
+        o.positions = rule;
+        expect_near(forward_kinematics(parse_bvh(pos_text, "pos.bvh", o), 0)[0], {4, 5, 3}, 1e-12,
+                    std::string("root = (X 4, Y 5, Z 3), OFFSET ignored: ") + bvh_positions_name(rule));
+    }
     Motion r = parse_bvh("HIERARCHY\nROOT a\n{\n  OFFSET 1 0 0\n  CHANNELS 3 Yrotation Xrotation Zrotation\n" + tail +
                              "90 0 0 0 0 0\n", "rot.bvh", opt);
     auto fr = forward_kinematics(r, 0);
@@ -656,6 +664,11 @@ TEST(BvhText, NumberGrammar) {
         const double want = test::strtod_value(t);
         if (std::fabs(want) > 1e9) {  // read as a number, then refused by the position range
             EXPECT_NE(expect_parse_error(parse_in_metres, one_value_bvh(t), "n.bvh").find("out of range"), std::string::npos);
+            continue;
+        }
+        if (std::fabs(want) + 1 > Limits{}.max_coordinate_m) {  // a number, but an absurd coordinate
+            EXPECT_NE(expect_parse_error(parse_in_metres, one_value_bvh(t), "n.bvh").find("n.bvh:14: frame 1: joint 'r'"),
+                      std::string::npos);
             continue;
         }
         const Motion m = parse_in_metres(one_value_bvh(t), "n.bvh");

@@ -12,6 +12,7 @@
 
 #include "mograph/c3d.hpp"
 #include "mograph/error.hpp"
+#include "mograph/limits.hpp"
 #include "mograph/kinematics.hpp"
 #include "mograph/markers.hpp"
 #include "mograph/rng.hpp"
@@ -241,7 +242,10 @@ TEST(C3dSynthetic, ExactValuesByHand) {
     EXPECT_DOUBLE_EQ(m.at(0, 0).y(), 1.5);
     EXPECT_DOUBLE_EQ(m.at(0, 0).z(), 0.1);
     EXPECT_EQ(m.unit, "mm");
-    // Float, metres: stored (1.25, -2.5, 0.75) -> (1.25, 0.75, 2.5).
+    // Float, metres: stored (1.25, -2.5, 0.75) -> (1.25, 0.75, 2.5). The other samples (up to
+    // 3000 units) are absurd in metres, so the coordinate limit steps aside for this one.
+    LimitsOverride o;
+    limits().max_coordinate_m = 1e6;
     s = small(84, true);
     s.units = "m";
     s.samples[0] = {1.25, -2.5, 0.75, 0};

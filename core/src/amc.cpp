@@ -16,6 +16,12 @@
 namespace mograph {
 namespace {
 
+std::string shown_number(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", v);
+    return buf;
+}
+
 constexpr double kDegToRad = M_PI / 180.0;
 constexpr double kMetresPerInch = 0.0254;
 
@@ -100,7 +106,10 @@ private:
 // ---- the skeleton, from the ASF --------------------------------------------------------------
 
 void AmcParser::check_inputs() const {
-    if (!(opt_.fps > 0) || !std::isfinite(opt_.fps)) throw InputError("AMC frame rate must be a positive number");
+    if (!(opt_.fps >= limits().min_fps && opt_.fps <= limits().max_fps))  // AMC stores no rate: the option's
+        throw InputError(base_name(name_) + ": the AMC frame rate (--amc-fps) must be " + shown_number(limits().min_fps) +
+                         ".." + shown_number(limits().max_fps) + " Hz (limits().min_fps, max_fps), got " +
+                         shown_number(opt_.fps));
     if (!(opt_.unit_scale >= 0) || !std::isfinite(opt_.unit_scale))
         throw InputError("AMC unit scale must be a positive number (or 0 for the CMU convention)");
     if (!(asf_.length_unit > 0) || !std::isfinite(asf_.length_unit))
@@ -341,6 +350,11 @@ Motion AmcParser::parse() {
     }
     if (!in_frames_) r_.fail("unexpected end of file: no frames");
     finish_frame();
+    if (const auto [f, j] = first_far_joint(m_, limits().max_coordinate_m); f >= 0)
+        throw ParseError(name_, 0, "frame " + std::to_string(f + 1) + ": bone '" + m_.skeleton.joints[size_t(j)].name +
+                                       "' is " + shown_number(forward_kinematics(m_, f)[size_t(j)].norm()) +
+                                       " m from the origin, more than the " + shown_number(limits().max_coordinate_m) +
+                                       " m of limits().max_coordinate_m");
     return std::move(m_);
 }
 

@@ -131,6 +131,9 @@ class Parser {
     void parse_frames();
     size_t read_values(std::string_view l, int f);
     void store_frame();
+    bool channels_hold_offset(int j) const;
+    void combine_positions(BvhPositions rule);
+    void check_coordinates(const Motion& m) const;
 
     std::string name_;
     Lines lines_;  // reports errors under name_
@@ -146,10 +149,12 @@ class Parser {
     double frame_time_ = 0;
     std::vector<double> row_;         // the values of the motion line being read
     bool any_translation_ = false;
-    // Raw values in file units; scaled once the unit is known.
+    // Raw values in file units; scaled once the unit is known. root_ and trans_ hold the position
+    // channels as read (zero where a joint has none) until combine_positions() applies the rule.
     std::vector<Vec3> root_;
     std::vector<Quat> rot_;
     std::vector<Vec3> trans_;
+    std::vector<long> frame_line_;    // the line of each frame (errors found after reading)
 };
 
 const std::string& joint_name(const Skeleton& sk, int j) { return sk.joints[size_t(j)].name; }
@@ -349,6 +354,11 @@ void Parser::read_frame_time(std::string_view v) {
         fail(line_no(), "Frame Time: expected a number of seconds, got " + shown(v));
     if (!(ft > 0)) fail(line_no(), "Frame Time must be positive, got " + shown(v));
     if (!std::isfinite(1.0 / ft)) fail(line_no(), "Frame Time " + shown(v) + " is too small");
+    const double fps = 1.0 / ft;
+    if (!(fps >= limits().min_fps && fps <= limits().max_fps))
+        fail(line_no(), "Frame Time " + shown(v) + " s is a rate of " + brief(fps) + " frames per second, outside " +
+                            brief(limits().min_fps) + ".." + brief(limits().max_fps) +
+                            " Hz (limits().min_fps, max_fps)");
     frame_time_ = ft;
 }
 
@@ -366,6 +376,7 @@ void Parser::reserve_frames() {
     const size_t frames = std::min(size_t(frames_), fit);
     root_.reserve(frames);
     rot_.reserve(frames * J);
+    frame_line_.reserve(frames);
     if (any_translation_) trans_.reserve(frames * J);
     row_.resize(size_t(channels_));
 }
@@ -392,10 +403,10 @@ size_t Parser::read_values(std::string_view l, int f) {
     }
 }
 
-// row_ as one frame: the root position and every joint's rotation (and translation).
+// row_ as one frame: the root's position channels, every joint's rotation (and translation).
 void Parser::store_frame() {
     const int J = sk_.size();
-    Vec3 root = sk_.joints[0].offset;
+    Vec3 root = Vec3::Zero();
     for (int j = 0; j < J; ++j) {
         const Joint& jt = sk_.joints[size_t(j)];
         Vec3 pos = Vec3::Zero();
@@ -434,6 +445,7 @@ void Parser::parse_frames() {
             fail(line_no(), "motion line has " + std::to_string(count) + " values; the hierarchy has " +
                                 std::to_string(channels_) + " channels");
         store_frame();
+        frame_line_.push_back(line_no());
         ++f;
     }
     if (f < frames_)
@@ -441,8 +453,54 @@ void Parser::parse_frames() {
                             " frames that 'Frames:' announces");
 }
 
+// Auto rule for joint j (bvh.hpp): its position channels sit nearer its OFFSET than the origin,
+// i.e. their median component along the OFFSET is more than half the OFFSET's length.
+bool Parser::channels_hold_offset(int j) const {
+    const Vec3 o = sk_.joints[size_t(j)].offset;
+    const double oo = o.squaredNorm();
+    if (!(oo > 0)) return false;  // OFFSET 0: adding and replacing agree
+    const size_t F = root_.size(), J = size_t(sk_.size());
+    std::vector<double> along(F);
+    for (size_t f = 0; f < F; ++f) along[f] = (j == 0 ? root_[f] : trans_[f * J + size_t(j)]).dot(o) / oo;
+    std::nth_element(along.begin(), along.begin() + long(F / 2), along.end());
+    return along[F / 2] > 0.5;
+}
+
+// Applies the position rule: the root's world position becomes OFFSET + channels (add) or the
+// channels (replace); a child's translation stays the channels (add) or becomes channels - OFFSET
+// (replace), so Motion::local_offset = OFFSET + translation holds for both. A translation table
+// that ends up all zero (channels repeating the offsets) is dropped.
+void Parser::combine_positions(BvhPositions rule) {
+    const size_t F = root_.size(), J = size_t(sk_.size());
+    for (size_t j = 0; j < J; ++j) {
+        const Joint& jt = sk_.joints[j];
+        const bool has_pos = std::any_of(jt.channels.begin(), jt.channels.end(), [](Channel c) { return !is_rotation(c); });
+        const bool replace =
+            has_pos && (rule == BvhPositions::Replace || (rule == BvhPositions::Auto && channels_hold_offset(int(j))));
+        if (j == 0) {
+            if (!replace)
+                for (Vec3& p : root_) p += jt.offset;
+        } else if (replace) {
+            for (size_t f = 0; f < F; ++f) trans_[f * J + j] -= jt.offset;
+        }
+    }
+    if (std::all_of(trans_.begin(), trans_.end(), [](const Vec3& t) { return t.isZero(0); })) trans_.clear();
+}
+
+// No joint farther than limits().max_coordinate_m from the origin (metres, after the unit).
+void Parser::check_coordinates(const Motion& m) const {
+    const auto [f, j] = first_far_joint(m, limits().max_coordinate_m);
+    if (f < 0) return;
+    const Vec3 p = forward_kinematics(m, f)[size_t(j)];
+    fail(frame_line_[size_t(f)], "frame " + std::to_string(f + 1) + ": joint '" + m.skeleton.joints[size_t(j)].name +
+                                     "' is " + brief(p.norm()) + " m from the origin (unit " + m.unit +
+                                     "), more than the " + brief(limits().max_coordinate_m) +
+                                     " m of limits().max_coordinate_m");
+}
+
 // The rest pose's largest extent (the offsets alone), or frame 0's when the rest pose is flat
-// (all offsets zero, e.g. translation-driven joints).
+// (all offsets zero, e.g. translation-driven joints) or some joint below the root keeps a
+// translation (its OFFSET may then be 0 or only part of the bone, as write_bvh writes them).
 double rest_height(const Motion& m) {
     const int J = m.joints();
     std::vector<Vec3> rest(static_cast<size_t>(J), Vec3::Zero());
@@ -455,7 +513,7 @@ double rest_height(const Motion& m) {
         for (const Vec3& q : p) { lo = lo.cwiseMin(q); hi = hi.cwiseMax(q); }
         return (hi - lo).maxCoeff();
     };
-    double h = extent(rest);
+    double h = m.translation.empty() ? extent(rest) : 0.0;
     if (!(h > 0)) h = extent(forward_kinematics(m, 0));
     return h;
 }
@@ -483,6 +541,7 @@ Motion Parser::parse(const BvhOptions& opt) {
     parse_hierarchy();
     parse_motion_header();
     parse_frames();
+    combine_positions(opt.positions);
 
     const int J = sk_.size();
     Motion m;
@@ -499,7 +558,10 @@ Motion Parser::parse(const BvhOptions& opt) {
         m.root_position.erase(m.root_position.begin());
         m.rotation.erase(m.rotation.begin(), m.rotation.begin() + J);
         if (!m.translation.empty()) m.translation.erase(m.translation.begin(), m.translation.begin() + J);
+        frame_line_.erase(frame_line_.begin());
     }
+    check_coordinates(m);
+    m.skeleton.ground_joint = detect_ground_joint(m);
     return m;
 }
 
@@ -544,6 +606,20 @@ void euler_angles(const Quat& q, const int axes[3], double a[3]) {
         a[0] = det::atan2(s * R(k, j), R(j, j));
         a[2] = 0;
     }
+}
+
+const char* bvh_positions_name(BvhPositions p) {
+    switch (p) {
+        case BvhPositions::Add: return "add";
+        case BvhPositions::Replace: return "replace";
+        default: return "auto";
+    }
+}
+
+BvhPositions parse_bvh_positions(const std::string& s) {
+    for (BvhPositions p : {BvhPositions::Auto, BvhPositions::Add, BvhPositions::Replace})
+        if (s == bvh_positions_name(p)) return p;
+    throw InputError("BVH positions must be add, replace or auto, got '" + s + "'");
 }
 
 Motion parse_bvh(std::string_view text, const std::string& name, const BvhOptions& opt) {
@@ -591,12 +667,22 @@ std::vector<std::vector<int>> writable_children(const Motion& m) {
     return children;
 }
 
-bool written_as_end_site(const Motion& m, const std::vector<std::vector<int>>& children, int j) {
-    return j != 0 && m.skeleton.joints[size_t(j)].end_site && children[size_t(j)].empty();
+// Joint j has a non-zero translation in some frame.
+bool has_translation(const Motion& m, int j) {
+    if (j == 0 || m.translation.empty()) return false;
+    const size_t J = size_t(m.joints());
+    for (int f = 0; f < m.frames(); ++f)
+        if (m.translation[size_t(f) * J + size_t(j)] != Vec3::Zero()) return true;
+    return false;
 }
 
-// Channels per joint: the stored list, or the defaults; plus position or rotation channels
-// when the motion needs them and the list lacks them (so nothing is lost on the way out).
+bool written_as_end_site(const Motion& m, const std::vector<std::vector<int>>& children, int j) {
+    return j != 0 && m.skeleton.joints[size_t(j)].end_site && children[size_t(j)].empty() && !has_translation(m, j);
+}
+
+// Channels per joint: the stored list, or the defaults; position channels exactly when the joint
+// moves by them (the root away from the origin, another joint by a translation), rotation
+// channels when the list lacks them and the motion needs them (so nothing is lost on the way out).
 std::vector<Channel> written_channels(const Motion& m, int j) {
     using C = Channel;
     const Joint& jt = m.skeleton.joints[size_t(j)];
@@ -605,18 +691,23 @@ std::vector<Channel> written_channels(const Motion& m, int j) {
         c = j == 0 ? std::vector<Channel>{C::Xposition, C::Yposition, C::Zposition, C::Zrotation, C::Xrotation, C::Yrotation}
                    : std::vector<Channel>{C::Zrotation, C::Xrotation, C::Yrotation};
     }
-    bool has_pos = !is_rotation(c[0]) || (c.size() == 6), has_rot = c.size() == 6 || is_rotation(c[0]);
-    bool need_pos = false, need_rot = false;
-    const int J = m.joints();
+    const bool has_pos = std::any_of(c.begin(), c.end(), [](C x) { return !is_rotation(x); });
+    const bool has_rot = std::any_of(c.begin(), c.end(), is_rotation);
+    bool need_pos = has_translation(m, j), need_rot = false;
     for (int f = 0; f < m.frames(); ++f) {
-        if (j == 0) need_pos |= (m.root_position[size_t(f)] != jt.offset);
-        else if (!m.translation.empty()) need_pos |= (m.translation[size_t(f) * J + j] != Vec3::Zero());
-        const Quat& q = m.rot(f, j);
-        need_rot |= q.vec().squaredNorm() > 1e-30;
+        if (j == 0) need_pos |= m.root_position[size_t(f)] != Vec3::Zero();
+        need_rot |= m.rot(f, j).vec().squaredNorm() > 1e-30;
     }
     if (need_pos && !has_pos) c.insert(c.begin(), {C::Xposition, C::Yposition, C::Zposition});
-    if (need_rot && !has_rot) c.insert(c.end(), {C::Zrotation, C::Xrotation, C::Yrotation});
+    if (!need_pos && has_pos) c.erase(std::remove_if(c.begin(), c.end(), [](C x) { return !is_rotation(x); }), c.end());
+    if (c.empty() || (need_rot && !has_rot)) c.insert(c.end(), {C::Zrotation, C::Xrotation, C::Yrotation});
     return c;
+}
+
+// What the file's OFFSET holds: 0 for a joint with position channels (they hold its whole local
+// position), the offset otherwise.
+bool writes_positions(const std::vector<Channel>& c) {
+    return std::any_of(c.begin(), c.end(), [](Channel x) { return !is_rotation(x); });
 }
 
 // The HIERARCHY section, depth first; returns the joints in that order (the order of values on a
@@ -638,9 +729,10 @@ std::vector<int> write_hierarchy(std::string& out, const Motion& m, const std::v
         out += "{\n";
         indent(depth + 1);
         out += "OFFSET ";
+        const Vec3 offset = j == 0 || writes_positions(ch[size_t(j)]) ? Vec3::Zero() : jt.offset;
         for (int k = 0; k < 3; ++k) {
             if (k) out += ' ';
-            append_number(out, jt.offset[k]);
+            append_number(out, offset[k]);
         }
         out += "\n";
         if (!as_end) {
@@ -671,13 +763,11 @@ std::vector<int> write_hierarchy(std::string& out, const Motion& m, const std::v
 // One motion line: the values of every joint in `order`, in its channels' order.
 void write_frame(std::string& out, const Motion& m, int f, const std::vector<int>& order,
                  const std::vector<std::vector<Channel>>& ch) {
-    const int J = m.joints();
     bool first = true;
     for (int j : order) {
         const std::vector<Channel>& c = ch[size_t(j)];
         if (c.empty()) continue;
-        Vec3 pos = j == 0 ? Vec3(m.root_position[size_t(f)] - m.skeleton.joints[0].offset)
-                          : (m.translation.empty() ? Vec3::Zero() : m.translation[size_t(f) * J + j]);
+        const Vec3 pos = j == 0 ? m.root_position[size_t(f)] : m.local_offset(f, j);
         int axes[3], n = 0;
         for (Channel x : c)
             if (is_rotation(x)) axes[n++] = axis_of(x);

@@ -304,6 +304,9 @@ void read_point_settings(const Reader& r, const Header& h, const Parameters& P, 
 
     L.rate = setting(r, P, "POINT", "RATE", h.rate, 20, off, false);
     if (!std::isfinite(L.rate) || L.rate <= 0) r.fail(off, "POINT:RATE must be a positive number, got " + num_str(L.rate));
+    if (!(L.rate >= limits().min_fps && L.rate <= limits().max_fps))
+        r.fail(off, "POINT:RATE " + num_str(L.rate) + " Hz is outside " + num_str(limits().min_fps) + ".." +
+                        num_str(limits().max_fps) + " Hz (limits().min_fps, max_fps)");
 
     const double data_block = setting(r, P, "POINT", "DATA_START", h.data_block, 16, off, true);
     if (!(data_block >= 1)) r.fail(off, "POINT:DATA_START is block " + num_str(data_block) + " (blocks start at 1)");
@@ -413,6 +416,7 @@ void read_points(const Reader& r, const PointLayout& L, MarkerMotion& mm, std::v
     mm.filled.assign(frames * used, 0);
     valid.assign(frames * used, 0);
     const double s = L.is_float ? mm.unit_scale : L.scale * mm.unit_scale;
+    const double far2 = limits().max_coordinate_m * limits().max_coordinate_m;
     for (size_t f = 0; f < frames; ++f) {
         for (size_t m = 0; m < used; ++m) {
             const size_t o = L.data_start + size_t((uint64_t(f) * L.frame_words + 4 * m) * L.word);
@@ -426,8 +430,13 @@ void read_points(const Reader& r, const PointLayout& L, MarkerMotion& mm, std::v
             }
             // Negative residual: the marker was not seen. NaN/inf coordinates: treated the same.
             if (!(res >= 0) || !std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) continue;
+            const Vec3 p(x * s, z * s, -y * s);  // Z up -> Y up
+            if (!(p.squaredNorm() <= far2))
+                r.fail(o, "frame " + std::to_string(f + 1) + ": marker '" + mm.labels[m] + "' is " + num_str(p.norm()) +
+                              " m from the origin (POINT:UNITS " + mm.unit + "), more than the " +
+                              num_str(limits().max_coordinate_m) + " m of limits().max_coordinate_m");
             valid[f * used + m] = 1;
-            mm.position[f * used + m] = Vec3(x * s, z * s, -y * s);  // Z up -> Y up
+            mm.position[f * used + m] = p;
         }
     }
 }

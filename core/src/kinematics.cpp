@@ -132,15 +132,121 @@ MarkerMotion resample(const MarkerMotion& m, double fps) {
     return out;
 }
 
+namespace {
+// World position and rotation of joint j in frame f, walking only the chain from the root to j.
+void chain_pose(const Motion& m, int f, int j, Vec3& pos, Quat& rot) {
+    if (j <= 0 || j >= m.joints()) {
+        pos = m.root_position[size_t(f)];
+        rot = m.rot(f, 0);
+        return;
+    }
+    int chain[64];
+    int n = 0;
+    for (int k = j; k > 0 && n < 64; k = m.skeleton.joints[size_t(k)].parent) chain[n++] = k;
+    if (n == 64) {  // a deep chain (a hostile --root-joint): full forward kinematics
+        std::vector<Vec3> p;
+        std::vector<Quat> r;
+        forward_kinematics(m, f, p, r);
+        pos = p[size_t(j)];
+        rot = r[size_t(j)];
+        return;
+    }
+    pos = m.root_position[size_t(f)];
+    rot = m.rot(f, 0);
+    for (int i = n - 1; i >= 0; --i) {
+        pos = pos + rot * m.local_offset(f, chain[i]);
+        rot = rot * m.rot(f, chain[i]);
+    }
+}
+int ground_of(const Motion& m) {
+    const int g = m.skeleton.ground_joint;
+    return g > 0 && g < m.joints() ? g : 0;
+}
+}  // namespace
+
+Vec3 ground_position(const Motion& m, int f) {
+    Vec3 p;
+    Quat q;
+    chain_pose(m, f, ground_of(m), p, q);
+    return p;
+}
+
+Quat ground_rotation(const Motion& m, int f) {
+    Vec3 p;
+    Quat q;
+    chain_pose(m, f, ground_of(m), p, q);
+    return q;
+}
+
+double ground_heading(const Motion& m, int f) { return yaw_of(ground_rotation(m, f)); }
+
+int detect_ground_joint(const Motion& m) {
+    constexpr double kMoves = 0.01;  // metres
+    const int F = m.frames(), J = m.joints();
+    if (F == 0 || J == 0) return 0;
+    for (int f = 1; f < F; ++f)
+        if ((m.root_position[size_t(f)] - m.root_position[0]).norm() > kMoves) return 0;
+    if (m.translation.empty()) return 0;
+    std::vector<int> depth(size_t(J), 0);
+    int deepest = 0;
+    for (int j = 1; j < J; ++j) {
+        depth[size_t(j)] = depth[size_t(m.skeleton.joints[size_t(j)].parent)] + 1;
+        deepest = std::max(deepest, depth[size_t(j)]);
+    }
+    auto moves = [&](int j) {
+        for (int f = 1; f < F; ++f)
+            if ((m.translation[size_t(f) * J + j] - m.translation[size_t(j)]).norm() > kMoves) return true;
+        return false;
+    };
+    for (int d = 1; d <= deepest; ++d)
+        for (int j = 1; j < J; ++j)
+            if (depth[size_t(j)] == d && !m.skeleton.joints[size_t(j)].end_site && moves(j)) return j;
+    return 0;
+}
+
+void set_ground_joint(Motion& m, const std::string& name) {
+    const int j = m.skeleton.find(name);
+    if (j < 0) {
+        std::string names;
+        for (int k = 0; k < m.joints() && k < 12; ++k) names += (k ? ", " : "") + m.skeleton.joints[size_t(k)].name;
+        if (m.joints() > 12) names += ", ...";
+        throw InputError(m.name + ": --root-joint '" + name + "' is not a joint of this skeleton (" + names + ")");
+    }
+    m.skeleton.ground_joint = j;
+}
+
+std::pair<int, int> first_far_joint(const Motion& m, double limit) {
+    const int F = m.frames(), J = m.joints();
+    // reach[j]: an upper bound of |world(j) - root| (rotations keep lengths).
+    std::vector<double> reach(size_t(J), 0.0);
+    std::vector<Vec3> pos;
+    std::vector<Quat> rot;
+    for (int f = 0; f < F; ++f) {
+        double longest = 0;
+        for (int j = 1; j < J; ++j) {
+            reach[size_t(j)] = reach[size_t(m.skeleton.joints[size_t(j)].parent)] + m.local_offset(f, j).norm();
+            longest = std::max(longest, reach[size_t(j)]);
+        }
+        if (m.root_position[size_t(f)].norm() + longest <= limit) continue;
+        forward_kinematics(m, f, pos, rot);
+        for (int j = 0; j < J; ++j)
+            if (!(pos[size_t(j)].norm() <= limit)) return {f, j};
+    }
+    return {-1, -1};
+}
+
 std::vector<Vec3> root_trajectory(const Motion& m) {
     std::vector<Vec3> out(m.frames());
-    for (int f = 0; f < m.frames(); ++f) out[f] = Vec3(m.root_position[f].x(), 0, m.root_position[f].z());
+    for (int f = 0; f < m.frames(); ++f) {
+        const Vec3 p = ground_position(m, f);
+        out[f] = Vec3(p.x(), 0, p.z());
+    }
     return out;
 }
 
 std::vector<double> root_heading(const Motion& m) {
     std::vector<double> out(m.frames());
-    for (int f = 0; f < m.frames(); ++f) out[f] = yaw_of(m.rot(f, 0));
+    for (int f = 0; f < m.frames(); ++f) out[f] = ground_heading(m, f);
     return out;
 }
 
@@ -184,9 +290,11 @@ double standing_height(const MarkerMotion& m) {
 
 double distance_travelled(const Motion& m) {
     double d = 0;
+    Vec3 prev = m.frames() ? ground_position(m, 0) : Vec3::Zero();
     for (int f = 1; f < m.frames(); ++f) {
-        Vec3 s = m.root_position[f] - m.root_position[f - 1];
-        d += std::hypot(s.x(), s.z());
+        const Vec3 p = ground_position(m, f);
+        d += std::hypot(p.x() - prev.x(), p.z() - prev.z());
+        prev = p;
     }
     return d;
 }

@@ -100,4 +100,10 @@ Motion markers_to_motion(const MarkerMotion& mm) {
     return out;
 }
 
+const char* marker_root_name(const MarkerMotion& m) {
+    for (const char* p : {"LFWT", "RFWT", "LBWT", "RBWT"})
+        if (find_marker(m, p) >= 0) return "pelvis";
+    return "centroid";
+}
+
 }  // namespace mograph

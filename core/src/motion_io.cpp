@@ -8,6 +8,7 @@
 #include "mograph/c3d.hpp"
 #include "mograph/error.hpp"
 #include "mograph/file_io.hpp"
+#include "mograph/kinematics.hpp"
 #include "mograph/markers.hpp"
 
 namespace mograph {
@@ -57,6 +58,43 @@ FileFormat detect_format(const std::string& name, std::string_view bytes) {
     return FileFormat::Unknown;
 }
 
+namespace {
+// One file into lf (false: an ASF, kept for the AMC files after it).
+bool load_one(const NamedBytes& f, LoadedFile& lf, const LoadOptions& opt, std::optional<AsfSkeleton>& asf,
+              bool& asf_used, std::string& asf_name) {
+    switch (lf.format) {
+        case FileFormat::Bvh: {
+            BvhOptions o;
+            o.unit_scale = opt.bvh_unit_scale;
+            o.drop_tpose = opt.drop_tpose;
+            o.positions = opt.bvh_positions;
+            lf.motion = parse_bvh(f.bytes, lf.name, o);
+            return true;
+        }
+        case FileFormat::Asf:
+            if (asf && !asf_used) throw InputError(asf_name + ": this ASF skeleton has no AMC file after it");
+            asf = parse_asf(f.bytes, lf.name);
+            asf_name = lf.name;
+            asf_used = false;
+            return false;
+        case FileFormat::Amc: {
+            if (!asf) throw ParseError(lf.name, 0, "an AMC file needs its ASF skeleton listed before it");
+            AmcOptions o;
+            o.fps = opt.amc_fps;
+            o.unit_scale = opt.asf_unit_scale;
+            lf.motion = parse_amc(f.bytes, *asf, lf.name, o);
+            asf_used = true;
+            return true;
+        }
+        case FileFormat::C3d:
+            lf.markers = parse_c3d(f.bytes, lf.name);
+            return true;
+        default:
+            throw ParseError(lf.name, 0, "unknown file format (expected .bvh, .asf + .amc, or .c3d)");
+    }
+}
+}  // namespace
+
 std::vector<LoadedFile> load_files_from_bytes(const std::vector<NamedBytes>& files, const LoadOptions& opt) {
     std::vector<LoadedFile> out;
     std::optional<AsfSkeleton> asf;
@@ -66,40 +104,15 @@ std::vector<LoadedFile> load_files_from_bytes(const std::vector<NamedBytes>& fil
         LoadedFile lf;
         lf.name = base_name(f.name);
         lf.format = detect_format(f.name, f.bytes);
-        switch (lf.format) {
-            case FileFormat::Bvh: {
-                BvhOptions o;
-                o.unit_scale = opt.bvh_unit_scale;
-                o.drop_tpose = opt.drop_tpose;
-                lf.motion = parse_bvh(f.bytes, lf.name, o);
-                break;
-            }
-            case FileFormat::Asf:
-                if (asf && !asf_used) throw InputError(asf_name + ": this ASF skeleton has no AMC file after it");
-                asf = parse_asf(f.bytes, lf.name);
-                asf_name = lf.name;
-                asf_used = false;
-                continue;
-            case FileFormat::Amc: {
-                if (!asf) throw ParseError(lf.name, 0, "an AMC file needs its ASF skeleton listed before it");
-                AmcOptions o;
-                o.fps = opt.amc_fps;
-                o.unit_scale = opt.asf_unit_scale;
-                lf.motion = parse_amc(f.bytes, *asf, lf.name, o);
-                asf_used = true;
-                break;
-            }
-            case FileFormat::C3d:
-                lf.markers = parse_c3d(f.bytes, lf.name);
-                break;
-            default:
-                throw ParseError(lf.name, 0, "unknown file format (expected .bvh, .asf + .amc, or .c3d)");
-        }
+        const bool keep = in_stage(lf.name, "load", [&] { return load_one(f, lf, opt, asf, asf_used, asf_name); });
+        if (!keep) continue;
+        if (lf.motion && !opt.root_joint.empty()) set_ground_joint(*lf.motion, opt.root_joint);
         out.push_back(std::move(lf));
     }
     if (asf && !asf_used) throw InputError(asf_name + ": this ASF skeleton has no AMC file after it");
     return out;
 }
+
 
 std::vector<LoadedFile> load_files(const std::vector<std::string>& paths, const LoadOptions& opt) {
     std::vector<NamedBytes> files;
@@ -107,23 +120,28 @@ std::vector<LoadedFile> load_files(const std::vector<std::string>& paths, const 
     return load_files_from_bytes(files, opt);
 }
 
+Motion as_motion(LoadedFile&& f, const LoadOptions& opt) {
+    if (f.motion) return std::move(*f.motion);
+    if (!f.markers) throw InputError(f.name + ": holds no motion");
+    Motion m = in_stage(f.name, "markers to skeleton", [&] { return markers_to_motion(*f.markers); });
+    if (!opt.root_joint.empty()) set_ground_joint(m, opt.root_joint);
+    return m;
+}
+
 namespace {
-std::vector<Motion> as_motions(std::vector<LoadedFile>&& files) {
+std::vector<Motion> as_motions(std::vector<LoadedFile>&& files, const LoadOptions& opt) {
     std::vector<Motion> out;
-    for (auto& f : files) {
-        if (f.motion) out.push_back(std::move(*f.motion));
-        else if (f.markers) out.push_back(markers_to_motion(*f.markers));
-    }
+    for (auto& f : files) out.push_back(as_motion(std::move(f), opt));
     return out;
 }
 }  // namespace
 
 std::vector<Motion> load_motions_from_bytes(const std::vector<NamedBytes>& files, const LoadOptions& opt) {
-    return as_motions(load_files_from_bytes(files, opt));
+    return as_motions(load_files_from_bytes(files, opt), opt);
 }
 
 std::vector<Motion> load_motions(const std::vector<std::string>& paths, const LoadOptions& opt) {
-    return as_motions(load_files(paths, opt));
+    return as_motions(load_files(paths, opt), opt);
 }
 
 }  // namespace mograph

@@ -1,6 +1,7 @@
 // Errors a user can act on. Parsers throw ParseError with the file and the line (text formats)
 // or the byte offset (binary formats); everything else that rejects bad input throws InputError.
 #pragma once
+#include <new>
 #include <stdexcept>
 #include <string>
 
@@ -32,5 +33,30 @@ struct ParseError : InputError {
         return s + ": " + r;
     }
 };
+
+// A standard-library exception caught at the edge of a stage (loading a file, building a graph,
+// training), re-thrown with the input and the stage named: "walk.c3d: graph build: ...". Not an
+// InputError: the input passed every check, so this is a failure of ours (exit code 1).
+struct StageError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+// Runs f() and returns what it returns. InputError (which already names its file) and StageError
+// pass through; any other std::exception becomes StageError("<input>: <stage>: <what>"), and
+// std::bad_alloc reads "out of memory".
+template <class F>
+decltype(auto) in_stage(const std::string& input, const char* stage, F&& f) {
+    try {
+        return f();
+    } catch (const InputError&) {
+        throw;
+    } catch (const StageError&) {
+        throw;
+    } catch (const std::bad_alloc&) {
+        throw StageError(input + ": " + stage + ": out of memory");
+    } catch (const std::exception& e) {
+        throw StageError(input + ": " + stage + ": " + e.what());
+    }
+}
 
 }  // namespace mograph

@@ -1,6 +1,8 @@
 // Forward kinematics, rotations from Euler channels, resampling, root trajectory and heading.
 #pragma once
 #include "mograph/motion.hpp"
+#include <string>
+#include <utility>
 #include <vector>
 
 namespace mograph {
@@ -25,7 +27,32 @@ void forward_kinematics(const Motion& m, int f, std::vector<Vec3>& pos, std::vec
 Motion resample(const Motion& m, double fps);
 MarkerMotion resample(const MarkerMotion& m, double fps);
 
-// Root position projected on the ground (y = 0) per frame, and the root's heading (yaw_of).
+// ---- the ground joint (Skeleton::ground_joint) ----------------------------------------------
+// World position, world rotation and heading (yaw_of) of the ground joint in frame f: what the
+// trajectory, the distance, graph edges (dx, dz, dyaw), the learner's poses and the reward use.
+Vec3 ground_position(const Motion& m, int f);
+Quat ground_rotation(const Motion& m, int f);
+double ground_heading(const Motion& m, int f);
+
+// Which joint carries the body's translation. The rule (metres, after unit conversion):
+// - the ROOT, when its world position moves by more than 1 cm over the clip
+//   (max over frames of |root(f) - root(0)| > 0.01 m);
+// - otherwise the first joint, in breadth-first order (smallest depth, then file order), whose
+//   own translation (position channels: Motion::translation) moves by more than 1 cm;
+// - otherwise the ROOT (nothing moves).
+// So a file whose ROOT stays at the origin while its child "Hips" walks gives Hips.
+int detect_ground_joint(const Motion& m);
+// Sets skeleton.ground_joint to the joint named `name`; InputError naming the motion and the
+// joints it has when there is none.
+void set_ground_joint(Motion& m, const std::string& name);
+
+// The first (frame, joint) farther than `limit` metres from the origin, or {-1, -1}. Exact (world
+// positions by forward kinematics) but cheap: a frame is only walked joint by joint when the
+// root's distance plus the longest chain of offsets (and translations) could exceed the limit.
+std::pair<int, int> first_far_joint(const Motion& m, double limit);
+
+// Ground joint position projected on the ground (y = 0) per frame, and its heading (yaw_of).
+// (The ROOT for most files; see ground_joint.)
 std::vector<Vec3> root_trajectory(const Motion& m);
 std::vector<double> root_heading(const Motion& m);
 
@@ -39,7 +66,7 @@ Quat slerp(const Quat& a, const Quat& b, double t);
 // measured as the median over frames of (max y - min y). Robust to a few odd frames.
 double standing_height(const Motion& m);
 double standing_height(const MarkerMotion& m);
-// Distance travelled by the root on the ground plane (sum of per-frame steps).
+// Distance travelled by the ground joint on the ground plane (sum of per-frame steps).
 double distance_travelled(const Motion& m);
 double distance_travelled(const MarkerMotion& m);  // mean of the markers' centroid path
 

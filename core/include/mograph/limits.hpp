@@ -22,6 +22,10 @@ struct Limits {
     double max_schedule_count = 1e9;                // one schedule segment's count (episodes/steps/seconds)
     int max_schedule_segments = 4096;               // segments of one schedule (as a policy's directions)
     int max_steps = 1'000'000;                      // steps per training episode
+    double min_fps = 1;                             // frame rates of motions (BVH Frame Time, C3D
+    double max_fps = 10'000;                        //   POINT:RATE, AMC --amc-fps): [min_fps, max_fps] Hz
+    double max_coordinate_m = 1000;                 // a joint or marker this far from the origin (metres,
+                                                    //   after unit conversion) is absurd, not data
 };
 
 // The process-wide limits (defaults above). Not synchronised: set them before starting work.

@@ -21,6 +21,11 @@ std::string marker_base_name(const std::string& label);
 // Index of the first marker whose base name equals `base` (case-insensitive), or -1.
 int find_marker(const MarkerMotion& m, const std::string& base);
 
+// The motion's root joint is the ground joint (Skeleton::ground_joint = 0): the pelvis centroid.
 Motion markers_to_motion(const MarkerMotion& m);
+
+// What the root of markers_to_motion is made of: "pelvis" (some of LFWT RFWT LBWT RBWT) or
+// "centroid" (every marker seen), as `mograph info` names it.
+const char* marker_root_name(const MarkerMotion& m);
 
 }  // namespace mograph

@@ -25,6 +25,12 @@ struct Joint {
 
 struct Skeleton {
     std::vector<Joint> joints;       // parents always come before their children
+    // The joint that carries the body's translation over the ground (the hips or pelvis): the
+    // trajectory, heading, distance, graph-edge displacement and reward follow it. Usually the
+    // root (0); a file whose ROOT stands still and whose child carries the motion sets its index
+    // (detect_ground_joint in kinematics.hpp, or --root-joint). Kept with the skeleton so every
+    // copy of a clip (resampled, blended, synthesized) keeps it.
+    int ground_joint = 0;
     int size() const { return int(joints.size()); }
     int find(const std::string& name) const {
         for (int i = 0; i < size(); ++i)

@@ -7,6 +7,7 @@
 #include <string_view>
 #include <vector>
 
+#include "mograph/bvh.hpp"
 #include "mograph/motion.hpp"
 
 namespace mograph {
@@ -27,6 +28,8 @@ struct LoadOptions {
     bool drop_tpose = false;    // drop a BVH's first frame (the cgspeed T-pose)
     double amc_fps = 120.0;     // AMC stores no rate; CMU captures at 120 Hz
     double asf_unit_scale = 0;  // metres per ASF length unit; 0 = CMU convention
+    BvhPositions bvh_positions = BvhPositions::Auto;  // position channels and OFFSET (bvh.hpp)
+    std::string root_joint;     // the ground joint by name ("" = detected; kinematics.hpp)
 };
 
 // A loaded file: a skeletal motion (BVH, ASF+AMC) or markers (C3D). ASF files produce no entry.
@@ -40,7 +43,14 @@ struct LoadedFile {
 std::vector<LoadedFile> load_files_from_bytes(const std::vector<NamedBytes>& files, const LoadOptions& = {});
 std::vector<LoadedFile> load_files(const std::vector<std::string>& paths, const LoadOptions& = {});
 
+// Each file is parsed inside in_stage(name, "load"): a standard-library exception names the file.
+// C3D markers become a skeletal motion through markers_to_motion (root = the pelvis markers' centroid)
+// wherever a Motion is needed; root_joint applies to every motion (InputError naming the file
+// when the skeleton has no such joint).
+//
 // The same, as skeletal motions for the motion graph (markers become joints: markers_to_motion).
+// One loaded file as a skeletal motion (markers through markers_to_motion, root_joint applied).
+Motion as_motion(LoadedFile&& f, const LoadOptions& = {});
 std::vector<Motion> load_motions_from_bytes(const std::vector<NamedBytes>& files, const LoadOptions& = {});
 std::vector<Motion> load_motions(const std::vector<std::string>& paths, const LoadOptions& = {});
 
