@@ -11,15 +11,20 @@
 #include "mograph/synthesis.hpp"
 
 namespace mograph::cli {
+
+MotionGraph load_graph_argument(const std::string& arg, ProgressBar* bar);  // cmd_train.cpp
+
 namespace {
 
 void run_synthesize(const std::string& graph_path, int steps, uint64_t seed, int start_node, const std::string& out) {
-    MotionGraph g = graph_from_bytes(read_file(graph_path), base_name(graph_path));
-    if (g.edge_count() == 0) throw InputError(base_name(graph_path) + ": the graph has no edges");
-    std::vector<int> path = random_walk(g, steps, seed, start_node);
+    ProgressBar bar;
+    MotionGraph g = load_graph_argument(graph_path, &bar);  // a graph file, or `walker`
+    const std::string who = base_name(graph_path);
+    if (g.edge_count() == 0) throw InputError(who + ": the graph has no edges");
+    std::vector<int> path = in_stage(who, "random walk", [&] { return random_walk(g, steps, seed, start_node); });
     if (path.empty()) throw InputError("the random walk took no edge (steps = 0?)");
     SynthesisTrace trace;
-    Motion m = synthesize(g, path, {}, &trace);
+    Motion m = in_stage(who, "synthesis", [&] { return synthesize(g, path, {}, &trace); });
     int transitions = 0;
     for (int e : path) transitions += g.edges[e].kind == EdgeKind::Transition;
     write_file_atomic(out, write_bvh(m));
@@ -36,7 +41,7 @@ void setup_synthesize(CLI::App& app) {
     auto seed = std::make_shared<uint64_t>(1);
     auto start = std::make_shared<int>(-1);
     auto out = std::make_shared<std::string>("out.bvh");
-    cmd->add_option("graph", *graph, "graph file (.json or .bin) from `mograph graph build`")->required();
+    cmd->add_option("graph", *graph, "graph file (.json or .bin) from `mograph graph build`, or 'walker' for the built-in walker's graph")->required();
     cmd->add_option("--random-walk", *steps, "number of edges to walk");
     cmd->add_option("--seed", *seed, "random seed (same seed, same motion)");
     cmd->add_option("--start-node", *start, "node to start from (default: drawn from the seed)");

@@ -50,6 +50,18 @@ void ProgressBar::done() {
 
 }  // namespace mograph::cli
 
+// "graph build": the subcommands the user gave, for errors no stage named.
+static std::string command_path(const CLI::App& app) {
+    std::string path;
+    for (const CLI::App* a = &app;;) {
+        auto subs = a->get_subcommands();
+        if (subs.empty()) break;
+        a = subs.front();
+        path += (path.empty() ? "" : " ") + a->get_name();
+    }
+    return path.empty() ? "mograph" : path;
+}
+
 int main(int argc, char** argv) {
     CLI::App app{"mograph: motion graphs from motion capture, and reinforcement learning to walk them"};
     app.require_subcommand(1);
@@ -64,8 +76,14 @@ int main(int argc, char** argv) {
     } catch (const mograph::InputError& e) {
         std::cerr << "mograph: " << e.what() << "\n";
         return 2;
-    } catch (const std::exception& e) {
+    } catch (const mograph::StageError& e) {  // names the input and the stage already
         std::cerr << "mograph: error: " << e.what() << "\n";
+        return 1;
+    } catch (const std::bad_alloc&) {
+        std::cerr << "mograph: error: " << command_path(app) << ": out of memory\n";
+        return 1;
+    } catch (const std::exception& e) {  // a stage no command wrapped: name the command at least
+        std::cerr << "mograph: error: " << command_path(app) << ": " << e.what() << "\n";
         return 1;
     }
     return 0;

@@ -555,6 +555,9 @@ TEST(BvhMalformed, CorpusFolder) {
         {"end_without_site.bvh", "expected 'End Site'"},
         {"binary_garbage.bvh", "expected HIERARCHY"},
         {"nul_bytes.bvh", "got '-4?'"},
+        {"frame_time_huge.bvh", ":18: Frame Time '1e20' s is a rate of 1e-20 frames per second, outside 1..10000 Hz"},
+        {"frame_time_tiny.bvh", ":18: Frame Time '0.00001' s is a rate of 100000 frames per second, outside 1..10000 Hz"},
+        {"absurd_position.bvh", ":20: frame 2: joint 'hip' is 1.27e+07 m from the origin (unit inch), more than the 1000 m"},
     };
     int n = check_corpus(test::test_data("malformed/bvh"), ".bvh", parse_default, expected);
     EXPECT_GE(n, 12);

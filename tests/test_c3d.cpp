@@ -207,7 +207,8 @@ void expect_small(const Synth& s, const MarkerMotion& m) {
     EXPECT_EQ(m.gaps[2].marker, 2); EXPECT_EQ(m.gaps[2].first, 4); EXPECT_EQ(m.gaps[2].last, 4);
 }
 
-void expect_parse_error(const std::string& bytes, const std::string& name) {
+// Returns the message ("" after a reported failure).
+std::string expect_parse_error(const std::string& bytes, const std::string& name) {
     try {
         parse_c3d(bytes, name);
         ADD_FAILURE() << name << ": parsed without error";
@@ -216,9 +217,11 @@ void expect_parse_error(const std::string& bytes, const std::string& name) {
         EXPECT_NE(w.find(name), std::string::npos) << w;
         EXPECT_NE(w.find("byte"), std::string::npos) << w;
         EXPECT_GE(e.offset, 0) << w;
+        return w;
     } catch (const std::exception& e) {
         ADD_FAILURE() << name << ": not a ParseError: " << e.what();
     }
+    return "";
 }
 
 }  // namespace
@@ -501,6 +504,20 @@ TEST(C3dMalformed, CorpusFilesGiveParseErrors) {
         }
     }
     EXPECT_GE(n, 8);
+}
+
+// The classes of issue 11, with their messages: rates outside 1..10000 Hz, absurd coordinates.
+TEST(C3dMalformed, RatesAndCoordinatesOutOfRange) {
+    const std::pair<const char*, const char*> cases[] = {
+        {"rate_tiny.c3d", "POINT:RATE 2.600000057e-17 Hz is outside 1..10000 Hz"},
+        {"rate_huge.c3d", "POINT:RATE 1000000 Hz is outside 1..10000 Hz"},
+        {"absurd_coordinates.c3d", "frame 2: marker 'LANK' is 1.000000015e+27 m from the origin (POINT:UNITS mm)"},
+    };
+    for (const auto& [name, phrase] : cases) {
+        SCOPED_TRACE(name);
+        const std::string what = expect_parse_error(test::read_file(test::test_data(std::string("malformed/c3d/") + name)), name);
+        EXPECT_NE(what.find(phrase), std::string::npos) << what;
+    }
 }
 
 TEST(C3dMalformed, EveryTruncationOfASyntheticFile) {

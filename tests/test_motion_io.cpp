@@ -3,6 +3,10 @@
 
 #include "mograph/error.hpp"
 #include "mograph/motion_io.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <vector>
 #include "test_support.hpp"
 
 using namespace mograph;
@@ -45,4 +49,45 @@ TEST(MotionIo, LoadsEveryRealFileWithTheCountsOfSources) {
     auto motions = load_motions({mocap("cmu/c3d/85_02.c3d")});  // markers become joints
     ASSERT_EQ(motions.size(), 1u);
     EXPECT_EQ(motions[0].frames(), 810);
+}
+
+// Issue 11: the AMC rate (an option, since AMC stores none) must be 1..10000 Hz, and the error names
+// the file; the root joint option names an existing joint of every motion.
+TEST(MotionIo, AmcRateOutOfRangeNamesTheFile) {
+    const std::string asf = test::read_file(test::test_data("asf_amc/tiny.asf"));
+    const std::string amc = test::read_file(test::test_data("asf_amc/tiny.amc"));
+    for (double fps : {0.5, 0.0, 20000.0, std::nan("")}) {
+        LoadOptions o;
+        o.amc_fps = fps;
+        try {
+            load_files_from_bytes({{"tiny.asf", asf}, {"walk.amc", amc}}, o);
+            ADD_FAILURE() << fps << ": no error";
+        } catch (const InputError& e) {
+            EXPECT_NE(std::string(e.what()).find("walk.amc: the AMC frame rate (--amc-fps) must be 1..10000 Hz"),
+                      std::string::npos)
+                << e.what();
+        }
+    }
+    LoadOptions ok;
+    ok.amc_fps = 10000;
+    EXPECT_NO_THROW(load_files_from_bytes({{"tiny.asf", asf}, {"walk.amc", amc}}, ok));
+}
+
+// in_stage: a standard-library exception becomes an error naming the input and the stage;
+// InputError passes unchanged (it already names its file).
+TEST(MotionIo, StageErrorsNameTheFileAndTheStage) {
+    try {
+        in_stage("walk.c3d", "graph build", [] { std::vector<int> v; v.resize(size_t(-1) / 2); return 0; });
+        FAIL() << "no error";
+    } catch (const StageError& e) {
+        EXPECT_EQ(std::string(e.what()).rfind("walk.c3d: graph build: ", 0), 0u) << e.what();
+    }
+    try {
+        in_stage("walk.c3d", "load", [] { throw std::out_of_range("vector::_M_range_check"); });
+        FAIL() << "no error";
+    } catch (const StageError& e) {
+        EXPECT_EQ(std::string(e.what()), "walk.c3d: load: vector::_M_range_check");
+    }
+    EXPECT_THROW(in_stage("walk.c3d", "load", [] { throw ParseError("walk.c3d", 3, "bad"); }), ParseError);
+    EXPECT_EQ(in_stage("x", "y", [] { return 7; }), 7);
 }

@@ -81,6 +81,10 @@ FILES = {
     "garbage_in_hierarchy.bvh": GOOD.replace("  JOINT thigh\n", "  JIONT thigh\n"),
     "root_without_name.bvh": GOOD.replace("ROOT hip", "ROOT"),
     "end_without_site.bvh": GOOD.replace("End Site", "End Point"),
+    # Issue 11: rates outside 1..10000 Hz and coordinates more than 1 km from the origin.
+    "frame_time_huge.bvh": GOOD.replace("Frame Time: 0.0083333", "Frame Time: 1e20"),
+    "frame_time_tiny.bvh": GOOD.replace("Frame Time: 0.0083333", "Frame Time: 0.00001"),
+    "absurd_position.bvh": H + M + L1 + "500000000 90 0 5 0 0 10 20 30\n",
 }
 
 if __name__ == "__main__":

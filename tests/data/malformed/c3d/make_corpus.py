@@ -26,7 +26,7 @@ def param(gid, name, ptype, dims, data):
 
 def build(used=2, labels=('LFHD', 'LANK'), rate=120.0, scale=-1.0, units='mm', proc=84,
           key=0x50, pointer=2, data_start=None, last=3, frames=3, analog_used=0,
-          analog_rate=120.0, extra=b'', cut=None, loop=False, label_dims=None, floats={}):
+          analog_rate=120.0, extra=b'', cut=None, loop=False, label_dims=None, floats={}, far=None):
     """floats: {(group id, name): value} writes that parameter as a float instead."""
     lab = b''.join(s.encode().ljust(8) for s in labels)
     recs = [group(1, 'POINT'),
@@ -58,7 +58,8 @@ def build(used=2, labels=('LFHD', 'LANK'), rate=120.0, scale=-1.0, units='mm', p
     out += (struct.pack('<BBBB', 1, 0x50, 1, proc) + params).ljust(512, b'\0')
     for f in range(3):
         for m in range(min(used, 2)):
-            out += struct.pack('<4f', 10.0 * m + f, 20.0, 1000.0 + f, 0.0)
+            x = far if (far is not None and f == 1 and m == 1) else 10.0 * m + f
+            out += struct.pack('<4f', x, 20.0, 1000.0 + f, 0.0)
     return out if cut is None else out[:cut]
 
 
@@ -93,6 +94,10 @@ CORPUS = {
     'frames_float_huge.c3d': build(floats={(1, 'FRAMES'): 1e30}),
     'analog_used_float_huge.c3d': build(floats={(2, 'USED'): 1e30}),
     'analog_rate_huge.c3d': build(analog_used=1, analog_rate=1e30),
+    # Issue 11: rates outside 1..10000 Hz, a marker 1e30 mm from the origin.
+    'rate_tiny.c3d': build(rate=2.6e-17),
+    'rate_huge.c3d': build(rate=1e6),
+    'absurd_coordinates.c3d': build(far=1e30),
 }
 
 if __name__ == '__main__':
