@@ -222,3 +222,92 @@ TEST(OtherTools, MarkerWalkHasItsPelvisAsGroundJoint) {
     const MarkerMotion latin = load_c3d(fixture("latin1_label.c3d"));
     EXPECT_NE(std::find(latin.labels.begin(), latin.labels.end(), "M\xfcller:C7"), latin.labels.end());
 }
+
+// ---- the ground joint through the graph, the learner and synthesis ------------------------------
+
+#include "mograph/environment.hpp"
+#include "mograph/graph_build.hpp"
+#include "mograph/graph_io.hpp"
+#include "mograph/synthesis.hpp"
+
+namespace {
+int turning_edges(const MotionGraph& g) {
+    int n = 0;
+    for (const GraphEdge& e : g.edges) n += std::fabs(e.dyaw) > 1e-9;
+    return n;
+}
+}  // namespace
+
+// static_root.bvh is six_channels.bvh's walk hung below a ROOT at the origin: with the ground joint
+// (and the point clouds of the body alone) its graph is the same graph, and it can turn. Read the
+// old way (the ROOT as the trajectory) every original edge has dx = dz = dyaw = 0.
+TEST(OtherTools, StaticRootGivesTheSameGraphAsItsWalk) {
+    const MotionGraph six = build_motion_graph({load("six_channels.bvh")}, GraphParams{});
+    for (const char* name : {"static_root.bvh", "game_export.bvh"}) {
+        SCOPED_TRACE(name);
+        const MotionGraph g = build_motion_graph({load(name)}, GraphParams{});
+        ASSERT_EQ(g.node_count(), six.node_count());
+        ASSERT_EQ(g.edge_count(), six.edge_count());
+        for (int e = 0; e < g.edge_count(); ++e) {
+            EXPECT_EQ(g.edges[e].from, six.edges[e].from);
+            EXPECT_EQ(g.edges[e].to, six.edges[e].to);
+            EXPECT_NEAR(g.edges[e].dx, six.edges[e].dx, 1e-9);
+            EXPECT_NEAR(g.edges[e].dz, six.edges[e].dz, 1e-9);
+            EXPECT_NEAR(g.edges[e].dyaw, six.edges[e].dyaw, 1e-9);
+        }
+        EXPECT_GT(turning_edges(g), g.edge_count() / 2);
+        std::printf("  %s: %d nodes, %d edges, %d with dyaw != 0\n", name, g.node_count(), g.edge_count(), turning_edges(g));
+    }
+    const MotionGraph old = build_motion_graph({load("static_root.bvh", BvhPositions::Add, "Reference")}, GraphParams{});
+    int original = 0;
+    for (const GraphEdge& e : old.edges)
+        if (e.kind == EdgeKind::Original) {  // (transitions turn by their alignment alone)
+            ++original;
+            EXPECT_EQ(std::hypot(e.dx, e.dz), 0.0);
+            EXPECT_EQ(e.dyaw, 0.0);
+        }
+    EXPECT_GT(original, 0);
+    std::printf("  static_root.bvh read the old way: %d nodes, %d edges, %d with dyaw != 0\n", old.node_count(),
+                old.edge_count(), turning_edges(old));
+}
+
+// The same random walk synthesized from both graphs moves the body the same way (the blend follows
+// the ground joint, not the ROOT at the origin), and the learner starts each node where the hips are.
+TEST(OtherTools, StaticRootSynthesizesItsWalk) {
+    const MotionGraph six = build_motion_graph({load("six_channels.bvh")}, GraphParams{});
+    const MotionGraph st = build_motion_graph({load("static_root.bvh")}, GraphParams{});
+    const std::vector<int> path = random_walk(six, 60, 2, -1);
+    ASSERT_EQ(path, random_walk(st, 60, 2, -1));
+    const Motion a = synthesize(six, path), b = synthesize(st, path);
+    ASSERT_EQ(a.frames(), b.frames());
+    double worst = 0;
+    for (int f = 0; f < a.frames(); ++f) {
+        const auto pa = forward_kinematics(a, f), pb = forward_kinematics(b, f);
+        for (int j = 0; j < a.joints(); ++j) worst = std::max(worst, (pa[j] - pb[size_t(b.skeleton.find(a.skeleton.joints[j].name))]).norm());
+    }
+    EXPECT_LT(worst, 1e-9);
+    const Environment ea(six, EnvOptions{}), eb(st, EnvOptions{});
+    for (int n = 0; n < six.node_count(); ++n) {
+        EXPECT_NEAR(ea.start_pose(n).x, eb.start_pose(n).x, 1e-9);
+        EXPECT_NEAR(ea.start_pose(n).z, eb.start_pose(n).z, 1e-9);
+        EXPECT_NEAR(ea.start_pose(n).yaw, eb.start_pose(n).yaw, 1e-12);
+    }
+    EXPECT_GT(std::hypot(eb.start_pose(st.node_count() - 1).x, eb.start_pose(st.node_count() - 1).z), 1.0);
+}
+
+// Graph files keep the ground joint (JSON and binary); a graph whose ground joint is the root is
+// written as before (no field), and a C3D label in Latin-1 is written to JSON as U+FFFD.
+TEST(OtherTools, GraphFilesKeepTheGroundJointAndSurviveLatin1) {
+    const MotionGraph g = build_motion_graph({load("static_root.bvh")}, GraphParams{});
+    const int hips = g.clips[0].skeleton.find("Hips");
+    EXPECT_EQ(graph_from_json(graph_to_json(g), "g.json").clips[0].skeleton.ground_joint, hips);
+    EXPECT_EQ(graph_from_binary(graph_to_binary(g), "g.bin").clips[0].skeleton.ground_joint, hips);
+    const MotionGraph six = build_motion_graph({load("six_channels.bvh")}, GraphParams{});
+    EXPECT_EQ(graph_to_json(six).find("ground_joint"), std::string::npos);
+    const MotionGraph latin = build_motion_graph({markers_to_motion(load_c3d(fixture("latin1_label.c3d")))}, GraphParams{});
+    std::string json;
+    ASSERT_NO_THROW(json = graph_to_json(latin));
+    EXPECT_NE(json.find("M\xef\xbf\xbdller:C7"), std::string::npos);  // U+FFFD for the byte 0xFC
+    EXPECT_EQ(graph_from_json(json, "l.json").clips[0].skeleton.find("M\xef\xbf\xbdller:C7"), latin.clips[0].skeleton.find("M\xfcller:C7"));
+    EXPECT_EQ(graph_from_binary(graph_to_binary(latin), "l.bin").clips[0].skeleton.find("M\xfcller:C7"), latin.clips[0].skeleton.find("M\xfcller:C7"));
+}

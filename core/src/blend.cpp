@@ -1,6 +1,7 @@
 #include "mograph/blend.hpp"
 
 #include <string>
+#include <vector>
 
 #include "mograph/error.hpp"
 #include "mograph/kinematics.hpp"
@@ -58,6 +59,24 @@ void blend_frame(Motion& out, int p, int k, const Motion& a, int fa, const Motio
                            : Vec3(w * translation_of(a, fa, j) + (1 - w) * translation_of(b, fb, j));
 }
 
+// When the body hangs from a ground joint below the root (a ROOT that stands still), blending in
+// the root's frame would swing the body around the origin: the two roots are far apart after the
+// alignment. So the ground joint's world pose is blended like a root's (position lerp, rotation
+// slerp) and its local rotation and translation are set to reach that pose from its blended parent.
+void blend_ground(Motion& out, int p, double w, const Motion& a, int fa, const Motion& b, int fb,
+                  const PlanarTransform& align_b) {
+    const int g = a.skeleton.ground_joint, J = out.joints();
+    const Vec3 pos = w * ground_position(a, fa) + (1 - w) * align_b.apply(ground_position(b, fb));
+    const Quat rot = slerp(ground_rotation(a, fa), align_b.apply(ground_rotation(b, fb)), 1 - w);
+    std::vector<Vec3> wp;
+    std::vector<Quat> wr;
+    forward_kinematics(out, p, wp, wr);
+    const int parent = out.skeleton.joints[size_t(g)].parent;
+    const Quat inv = wr[size_t(parent)].conjugate();
+    out.rot(p, g) = inv * rot;
+    out.translation[size_t(p) * J + g] = inv * (pos - wp[size_t(parent)]) - out.skeleton.joints[size_t(g)].offset;
+}
+
 }  // namespace
 
 Motion blend_transition(const Motion& a, int a_first, const Motion& b, int b_first, int k,
@@ -69,7 +88,9 @@ Motion blend_transition(const Motion& a, int a_first, const Motion& b, int b_fir
     check_frames(a, a_first, k);
     check_frames(b, b_first, k);
     const int J = a.joints();
-    const bool translated = !a.translation.empty() || !b.translation.empty();
+    const int g = a.skeleton.ground_joint;
+    const bool below_root = g > 0 && g < J && b.skeleton.ground_joint == g;
+    const bool translated = !a.translation.empty() || !b.translation.empty() || below_root;
 
     Motion out;
     out.name = a.name + " -> " + b.name;
@@ -81,7 +102,11 @@ Motion blend_transition(const Motion& a, int a_first, const Motion& b, int b_fir
     out.root_position.resize(k);
     out.rotation.resize(size_t(k) * J);
     if (translated) out.translation.resize(size_t(k) * J);
-    for (int p = 0; p < k; ++p) blend_frame(out, p, k, a, a_first + p, b, b_first + p, align_b);
+    for (int p = 0; p < k; ++p) {
+        blend_frame(out, p, k, a, a_first + p, b, b_first + p, align_b);
+        const double w = alpha(p, k);
+        if (below_root && w != 1.0 && w != 0.0) blend_ground(out, p, w, a, a_first + p, b, b_first + p, align_b);
+    }
     return out;
 }
 

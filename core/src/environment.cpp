@@ -11,11 +11,13 @@ namespace mograph {
 namespace {
 constexpr double kTwoPi = 2.0 * det::kPi;
 
-// Joint j's ground offset from the root in frame f, in that frame's heading frame (yaw_of root).
+// Joint j's ground offset from the ground joint in frame f, in that frame's heading frame
+// (ground_heading: the root for most files).
 void local_joint_offset(const Motion& m, int f, int j, double& ox, double& oz) {
     std::vector<Vec3> p = forward_kinematics(m, f);
-    double yaw = yaw_of(m.rot(f, 0));
-    double wx = p[j].x() - p[0].x(), wz = p[j].z() - p[0].z();
+    const Vec3 g = ground_position(m, f);
+    double yaw = ground_heading(m, f);
+    double wx = p[j].x() - g.x(), wz = p[j].z() - g.z();
     // R_y(-yaw) applied to (wx, wz).
     double c = det::cos(yaw), s = det::sin(yaw);
     ox = c * wx - s * wz;
@@ -137,9 +139,10 @@ Environment::Environment(const MotionGraph& g, const EnvOptions& opt) : g_(&g), 
         if (have_clips && nd.clip >= 0 && nd.clip < int(g.clips.size()) && nd.frame >= 0 &&
             nd.frame < g.clips[nd.clip].frames()) {
             const Motion& m = g.clips[nd.clip];
-            p.x = m.root_position[nd.frame].x();
-            p.z = m.root_position[nd.frame].z();
-            p.yaw = yaw_of(m.rot(nd.frame, 0));
+            const Vec3 g = ground_position(m, nd.frame);  // the joint carrying the body
+            p.x = g.x();
+            p.z = g.z();
+            p.yaw = ground_heading(m, nd.frame);
         }
         start_[n] = p;
     }

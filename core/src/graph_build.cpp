@@ -171,8 +171,8 @@ void add_original_edges(MotionGraph& g, const NodeIndex& ix) {
             e.a_last = v[n + 1];
             e.frames = e.a_last - e.a_first + 1;
             e.duration = (e.frames - 1) / fps;
-            edge_motion(m.root_position[e.a_first], m.rot(e.a_first, 0), m.root_position[e.a_last],
-                        m.rot(e.a_last, 0), e.dx, e.dz, e.dyaw);
+            edge_motion(ground_position(m, e.a_first), ground_rotation(m, e.a_first), ground_position(m, e.a_last),
+                        ground_rotation(m, e.a_last), e.dx, e.dz, e.dyaw);  // the joint carrying the body
             g.edges.push_back(e);
         }
     }
@@ -201,8 +201,8 @@ void add_transition_edges(MotionGraph& g, const NodeIndex& ix, const std::vector
         e.distance = t.distance;
         e.align = t.align;
         // The played frames start at a[i] exactly (alpha = 1) and end at T b[j] exactly (alpha = 0).
-        edge_motion(a.root_position[e.a_first], a.rot(e.a_first, 0), t.align.apply(b.root_position[e.b_last]),
-                    t.align.apply(b.rot(e.b_last, 0)), e.dx, e.dz, e.dyaw);
+        edge_motion(ground_position(a, e.a_first), ground_rotation(a, e.a_first), t.align.apply(ground_position(b, e.b_last)),
+                    t.align.apply(ground_rotation(b, e.b_last)), e.dx, e.dz, e.dyaw);
         g.edges.push_back(e);
         if (progress && (n % 256 == 0 || n + 1 == usable.size())) progress("edges", double(n + 1) / usable.size());
     }

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "mograph/error.hpp"
+#include "mograph/json_text.hpp"
 #include "mograph/limits.hpp"
 #include "mograph/params_json.hpp"
 
@@ -47,6 +48,8 @@ void validate_skeleton(const Motion& m, const std::string& name, const std::stri
             fail(name, jf + ".parent", std::to_string(jt.parent) + " is not an earlier joint");
         if (!jt.offset.allFinite()) fail(name, jf + ".offset", "not a finite number");
     }
+    if (m.skeleton.ground_joint < 0 || m.skeleton.ground_joint >= m.joints())
+        fail(name, f + ".ground_joint", std::to_string(m.skeleton.ground_joint) + " is not a joint index");
 }
 
 void validate_poses(const Motion& m, const std::string& name, const std::string& f) {
@@ -206,6 +209,7 @@ json clip_file_json(const Motion& m) {
                           {"channels", ch}, {"end_site", jt.end_site}});
     }
     c["joints"] = joints;
+    if (m.skeleton.ground_joint != 0) c["ground_joint"] = m.skeleton.ground_joint;  // only when not the root
     c["frames"] = m.frames();
     std::vector<double> root, rot, tr;
     root.reserve(3 * m.root_position.size());
@@ -303,6 +307,7 @@ Motion read_clip(const Reader& r, const json& cj, const std::string& f) {
     m.unit_scale = r.num(cj, "unit_scale", f);
     const json& joints = r.array(r.at(cj, "joints", f), f + ".joints");
     for (size_t j = 0; j < joints.size(); ++j) m.skeleton.joints.push_back(read_joint(r, joints[j], f + ".joints[" + std::to_string(j) + "]"));
+    if (cj.contains("ground_joint")) m.skeleton.ground_joint = r.integer(cj, "ground_joint", f);  // absent: the root
     read_poses(r, cj, f, m);
     return m;
 }
@@ -356,7 +361,7 @@ std::string graph_to_json(const MotionGraph& g) {
     root["clips"] = std::move(clips);
     root["nodes"] = std::move(nodes);
     root["edges"] = std::move(edges);
-    return root.dump();
+    return dump_json(root);
 }
 
 MotionGraph graph_from_json(std::string_view text, const std::string& name) {
@@ -450,7 +455,11 @@ void write_clip(Writer& w, const Motion& m) {
     w.put(uint32_t(m.frames()));
     for (auto& v : m.root_position) w.vec(v);
     for (auto& q : m.rotation) { w.put(q.w()); w.put(q.x()); w.put(q.y()); w.put(q.z()); }
-    w.put(uint8_t(!m.translation.empty()));
+    // Bit 0: a translation table follows; bit 1: the ground joint (i32) comes first (only written
+    // when it is not the root, so such files are byte for byte what they were before it existed).
+    const bool ground = m.skeleton.ground_joint != 0;
+    w.put(uint8_t((m.translation.empty() ? 0 : 1) | (ground ? 2 : 0)));
+    if (ground) w.put(int32_t(m.skeleton.ground_joint));
     for (auto& v : m.translation) w.vec(v);
 }
 
@@ -511,9 +520,10 @@ Motion read_clip(Cursor& in) {
         double w = in.real("rotation"), x = in.real("rotation"), y = in.real("rotation"), z = in.real("rotation");
         q = Quat(w, x, y, z);
     }
-    uint8_t has_tr = in.get<uint8_t>("translation flag");
-    if (has_tr > 1) { in.pos -= 1; in.error("translation flag must be 0 or 1"); }
-    if (has_tr) {
+    const uint8_t flags = in.get<uint8_t>("translation flag");
+    if (flags > 3) { in.pos -= 1; in.error("translation flag must be 0 to 3"); }
+    if (flags & 2) m.skeleton.ground_joint = in.get<int32_t>("ground joint");
+    if (flags & 1) {
         in.need(F * J * 24, "translations");
         m.translation.resize(F * J);
         for (auto& v : m.translation) v = in.vec("translation");

@@ -9,8 +9,14 @@ namespace mograph {
 
 PointClouds motion_points(const Motion& m, const std::vector<int>& joints_in, const std::vector<float>& weights) {
     std::vector<int> joints = joints_in;
-    if (joints.empty())
-        for (int j = 0; j < m.joints(); ++j) joints.push_back(j);
+    if (joints.empty()) {  // the body: every joint but the ground joint's ancestors (a ROOT that stands still)
+        std::vector<char> above(size_t(m.joints()), 0);
+        const int g = m.skeleton.ground_joint;
+        if (g > 0 && g < m.joints())
+            for (int k = m.skeleton.joints[size_t(g)].parent; k >= 0; k = m.skeleton.joints[size_t(k)].parent) above[size_t(k)] = 1;
+        for (int j = 0; j < m.joints(); ++j)
+            if (!above[size_t(j)]) joints.push_back(j);
+    }
     for (int j : joints)
         if (j < 0 || j >= m.joints())
             throw InputError("point clouds: joint index " + std::to_string(j) + " is out of range (the skeleton has " +

@@ -208,10 +208,12 @@ std::vector<Pose> dense_path(const Environment& env, const Pose& start, const st
             if (it == local.end()) {
                 Motion c = edge_clip(g, e);
                 std::vector<std::pair<double, double>> path;
-                const double y0 = yaw_of(c.rot(0, 0)), cs = det::cos(y0), sn = det::sin(y0);
+                const double y0 = ground_heading(c, 0), cs = det::cos(y0), sn = det::sin(y0);
+                const Vec3 g0 = ground_position(c, 0);
                 for (int f = 1; f + 1 < c.frames(); ++f) {
-                    double wx = c.root_position[f].x() - c.root_position[0].x();
-                    double wz = c.root_position[f].z() - c.root_position[0].z();
+                    const Vec3 gp = ground_position(c, f);  // the ground joint's path (the root for most files)
+                    double wx = gp.x() - g0.x();
+                    double wz = gp.z() - g0.z();
                     path.emplace_back(cs * wx - sn * wz, sn * wx + cs * wz);  // R_y(-yaw0)
                 }
                 it = local.emplace(e, std::move(path)).first;

@@ -24,15 +24,16 @@ namespace mograph {
 
 namespace {
 
-// Root on the ground per frame, and which edge each frame plays (from synthesize's trace).
+// The ground joint on the ground per frame, and which edge each frame plays (from synthesize's trace).
 void fill_replay(Session::Replay& out, const Motion& m, const std::vector<int>& path,
                  const std::vector<int>& first_frame, const std::vector<double>& target_per_edge) {
     out.frames = viewer_frames(m);
     const int F = m.frames();
     out.trajectory.assign(size_t(F) * 3, 0.f);
+    const std::vector<Vec3> path_on_ground = root_trajectory(m);  // the ground joint's (the root for most files)
     for (int f = 0; f < F; ++f) {
-        out.trajectory[size_t(f) * 3] = float(m.root_position[f].x());
-        out.trajectory[size_t(f) * 3 + 2] = float(m.root_position[f].z());
+        out.trajectory[size_t(f) * 3] = float(path_on_ground[size_t(f)].x());
+        out.trajectory[size_t(f) * 3 + 2] = float(path_on_ground[size_t(f)].z());
     }
     out.edge.assign(size_t(F), path.empty() ? -1 : path.front());
     out.target.assign(size_t(F) * 2, 0.f);
@@ -115,10 +116,10 @@ struct Session::Impl {
         if (steer_last_edge < 0) return pose;
         Motion last = edge_clip(*graph, steer_last_edge);
         const int f = last.frames() - 1;
-        const Vec3 root = steer_T.apply(last.root_position[f]);
+        const Vec3 root = steer_T.apply(ground_position(last, f));
         pose.x = root.x();
         pose.z = root.z();
-        pose.yaw = yaw_of(steer_T.apply(last.rot(f, 0)));
+        pose.yaw = yaw_of(steer_T.apply(ground_rotation(last, f)));
         return pose;
     }
 };
@@ -322,7 +323,8 @@ Session::Replay Session::steer_step(double target_angle) {
     out.steps = 1;
     double tx, tz;
     direction_vector(target_angle, tx, tz);
-    out.mean_reward = reward_eq4(part.root_position.back().x() - pose.x, part.root_position.back().z() - pose.z, tx, tz);
+    const Vec3 end = ground_position(part, part.frames() - 1);
+    out.mean_reward = reward_eq4(end.x() - pose.x, end.z() - pose.z, tx, tz);
     return out;
 }
 

@@ -19,7 +19,9 @@ double alpha(int p, int k);
 // and root rotation first. Root positions lerp, joint rotations slerp (kinematics.hpp), non-root
 // translations (BVH position channels, markers stored as joints) lerp. Where alpha is exactly 1
 // or 0 the frame is copied, so the endpoints are bit-exact. The result is in a's coordinates,
-// with a's skeleton, name "<a> -> <b>". Throws InputError if a window leaves its clip, k < 1, or
+// with a's skeleton, name "<a> -> <b>". When the ground joint (Skeleton::ground_joint) is below
+// the root, its world pose is blended like a root's instead (the root may stand still at the
+// origin, far from the body). Throws InputError if a window leaves its clip, k < 1, or
 // the skeletons have different joint counts.
 Motion blend_transition(const Motion& a, int a_first, const Motion& b, int b_first, int k,
                         const PlanarTransform& align_b);

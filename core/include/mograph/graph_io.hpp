@@ -2,7 +2,10 @@
 // nothing else): JSON (nlohmann-json) and a compact little-endian binary, both carrying
 // MotionGraph::kFormatVersion. Readers check everything (version, counts, indices, ranges, finite
 // numbers, unit quaternions, frame conventions) and throw ParseError naming the field (JSON) or
-// the byte offset (binary). Doubles round-trip exactly in both formats.
+// the byte offset (binary). Doubles round-trip exactly in both formats. A clip's ground joint
+// (Skeleton::ground_joint) is stored only when it is not the root: JSON "ground_joint", binary
+// bit 1 of the translation flag followed by an i32. Strings that are not UTF-8 (a C3D label in
+// Latin-1) are written to JSON with U+FFFD in place of each bad byte; binary keeps the bytes.
 #pragma once
 #include <string>
 #include <string_view>

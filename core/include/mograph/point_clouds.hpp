@@ -8,7 +8,9 @@
 
 namespace mograph {
 
-// World positions (forward kinematics) of `joints` (empty = every joint, end sites included) in
+// World positions (forward kinematics) of `joints` (empty = every joint, end sites included, but
+// the ground joint's ancestors: a ROOT that stands still while its child walks is no part of the
+// body, and would pull every alignment toward the origin; see Skeleton::ground_joint) in
 // every frame, each with its weight (empty = all 1). Throws InputError for a joint index out of
 // range, a weights list whose length differs from the joints', or a negative / non-finite weight.
 PointClouds motion_points(const Motion& m, const std::vector<int>& joints = {},
