@@ -2,6 +2,7 @@
 #include <cstdio>
 
 #include "commands.hpp"
+#include "mograph/json_text.hpp"
 #include "mograph/bvh.hpp"
 #include "mograph/error.hpp"
 #include "mograph/file_io.hpp"
@@ -98,7 +99,7 @@ void setup_rollout(CLI::App& app) {
         } else if (ends_with(a->out, ".json")) {
             nlohmann::json j = rollout_to_json(p.result);
             j["schedule"] = p.replay.text();
-            write_file_atomic(a->out, j.dump() + "\n");
+            write_file_atomic(a->out, dump_json(j) + "\n");
         } else {
             throw InputError("-o: write a .json or an .svg file, got '" + a->out + "'");
         }

@@ -5,6 +5,7 @@
 
 #include <cstdio>
 
+#include "mograph/json_text.hpp"
 #include "mograph/error.hpp"
 #include "mograph/grid_image.hpp"
 #include "mograph/hash.hpp"
@@ -24,7 +25,7 @@ static const char* const kHexId = "([0-9a-f]{16})";
 static void send_json(httplib::Response& res, int status, const json& j) {
     res.status = status;
     // replace: request paths and file names may hold bytes that are not UTF-8
-    res.set_content(j.dump(-1, ' ', false, json::error_handler_t::replace), kJson);
+    res.set_content(dump_json(j), kJson);
 }
 
 static void send_error(httplib::Response& res, int status, const std::string& message) {
@@ -160,7 +161,7 @@ void App::post_graph(const httplib::Request& req, httplib::Response& res) {
     const json& params = normalized.value;
     // Content id: what the graph is made of (bytes via their hashes, params, format versions).
     Hasher h;
-    h.text("mograph-graph").value(kArtifactVersion).value(MotionGraph::kFormatVersion).text(params.dump());
+    h.text("mograph-graph").value(kArtifactVersion).value(MotionGraph::kFormatVersion).text(dump_json(params));
     for (const auto& d : ids) h.text(datasets_.content_hash(d));
     std::string id = h.hex();
     bool stored = store_.has("graphs", id + ".json");
@@ -188,7 +189,7 @@ void App::build_graph(Job& job, const std::string& id, const std::vector<std::st
             std::string base = "/api/graphs/" + id;
             s["urls"] = {{"summary", base}, {"grid", base + "/grid.png"}, {"grid_distances", base + "/grid.f32"},
                          {"motion", base + "/motion?clip=0"}, {"graph", base + "/graph"}, {"policies", base + "/policies"}};
-            files[i].bytes = s.dump();
+            files[i].bytes = dump_json(s);
         }
         store_.write("graphs", id + "." + files[i].suffix, files[i].bytes);
     }
@@ -286,7 +287,7 @@ void App::post_policy(const httplib::Request& req, httplib::Response& res) {
     const Normalized normalized = normalize_policy_spec(body);
     const json& spec = normalized.value;
     Hasher h;
-    h.text("mograph-policy").value(kArtifactVersion).text(graph).text(spec.dump());
+    h.text("mograph-policy").value(kArtifactVersion).text(graph).text(dump_json(spec));
     std::string id = h.hex();
     bool stored = store_.has("policies", id + ".json");
     answer_job(res, id, "policy", "/api/policies/" + id, stored, normalized.deprecated, [this, id, graph, spec](Job& job) {
@@ -300,7 +301,7 @@ void App::post_policy(const httplib::Request& req, httplib::Response& res) {
         p["graph"] = graph;
         p["request"] = spec;
         if (opt_.debug_build_delay_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(opt_.debug_build_delay_ms));
-        store_.write("policies", id + ".json", p.dump());
+        store_.write("policies", id + ".json", dump_json(p));
     });
 }
 

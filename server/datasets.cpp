@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <filesystem>
 
+#include "mograph/json_text.hpp"
 #include "mograph/error.hpp"
 #include "mograph/file_io.hpp"
 #include "mograph/hash.hpp"
@@ -235,7 +236,7 @@ UploadResult Datasets::upload(const std::string& raw_name, std::string bytes, co
     if (format == FileFormat::Amc) r.info["skeleton"] = skeleton;
     std::lock_guard<std::mutex> lock(mutex_);
     r.created = !store_.has("motions", hex + ".upload");
-    if (r.created) store_.write("motions", hex + ".upload", r.info.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n" + bytes);
+    if (r.created) store_.write("motions", hex + ".upload", dump_json(r.info) + "\n" + bytes);
     return r;
 }
 

@@ -1,5 +1,6 @@
 #include "pipeline.hpp"
 
+#include "mograph/json_text.hpp"
 #include "mograph/environment.hpp"
 #include "mograph/error.hpp"
 #include "mograph/graph_build.hpp"
@@ -69,7 +70,7 @@ std::string train_policy_file(const std::string& graph_bytes, const json& spec, 
                 {"first_episode", trace_json(learner.first_episode())},
                 {"last_episode", trace_json(learner.last_episode())},
                 {"policy", policy_to_json(policy)}};
-    return out.dump();
+    return dump_json(out);
 }
 
 std::shared_ptr<const MotionGraph> load_graph_file(const std::string& graph_bytes) {
@@ -100,7 +101,7 @@ std::string rollout_policy(const MotionGraph& g, const std::string& policy_bytes
     out["segments"] = segs;
     out["schedule"] = replay.text();
     out["path_length"] = path_length(r);
-    return out.dump();
+    return dump_json(out);
 }
 
 // ---- graph building ------------------------------------------------------------------------------
@@ -142,7 +143,7 @@ std::vector<StoredFile> build_graph_files(const std::vector<DatasetInput>& datas
     json ids = json::array();
     for (const auto& d : datasets) ids.push_back(d.id);
     summary["datasets"] = ids;
-    files.push_back({"json", summary.dump()});  // last: the commit marker
+    files.push_back({"json", dump_json(summary)});  // last: the commit marker
     return files;
 }
 

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "mograph/json_text.hpp"
 #include "mograph/error.hpp"
 #include "mograph/grid_image.hpp"
 #include "mograph/params_json.hpp"
@@ -56,7 +57,7 @@ template <class F> val guarded(F&& f) {
 }
 
 val json_val(const json& j) {  // parsed by JSON.parse on the JS side: cheap and exact
-    return val::global("JSON").call<val>("parse", j.dump());
+    return val::global("JSON").call<val>("parse", dump_json(j));
 }
 
 class JsSession {

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "experiment_internal.hpp"
+#include "mograph/json_text.hpp"
 #include "mograph/error.hpp"
 #include "mograph/graph_build.hpp"
 #include "mograph/stats.hpp"
@@ -206,9 +207,9 @@ std::vector<std::pair<std::string, std::string>> ExperimentReport::files() const
         f.emplace_back(c.id + "/learning_curve.svg", c.svg_curve);
         f.emplace_back(c.id + "/horizon.svg", c.svg_horizon);
         f.emplace_back(c.id + "/replay.svg", c.svg_replay);
-        f.emplace_back(c.id + "/metrics.json", c.metrics.dump(2) + "\n");
+        f.emplace_back(c.id + "/metrics.json", dump_json(c.metrics, 2) + "\n");
     }
-    f.emplace_back("summary.json", summary.dump(2) + "\n");
+    f.emplace_back("summary.json", dump_json(summary, 2) + "\n");
     f.emplace_back("table.md", paper_results_markdown({summary}));
     f.emplace_back("index.html", experiment_index_html(*this));
     return f;
