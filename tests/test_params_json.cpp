@@ -75,7 +75,7 @@ TEST(ParamsJson, EveryRangeAndTypeErrorNamesItsField) {
     for (const auto& [text, want] : cases)
         EXPECT_NE(error_of([&] { graph_params_from_json(json::parse(text)); }).find(want), std::string::npos)
             << text << " -> " << error_of([&] { graph_params_from_json(json::parse(text)); });
-    EXPECT_NE(error_of([&] { load_options_from_json({{"amc_fps", 0}}); }).find("params.amc_fps must be in (0, 10000]"), std::string::npos);
+    EXPECT_NE(error_of([&] { load_options_from_json({{"amc_fps", 0}}); }).find("params.amc_fps must be in [1, 10000] Hz"), std::string::npos);
     EXPECT_NE(error_of([&] { load_options_from_json({{"bvh_unit_scale", -1}}); }).find("bvh_unit_scale must be >= 0"), std::string::npos);
     EXPECT_NE(error_of([&] { load_options_from_json({{"drop_tpose", 1}}); }).find("options.drop_tpose must be true or false"), std::string::npos);
     // build_motion_graph checks with the same function.
@@ -209,4 +209,26 @@ TEST(ParamsJson, SummaryShapeOfAHandMadeGraph) {
     const json with = graph_summary_json(g, &r);
     EXPECT_EQ(with["report"]["selected"], 7);
     EXPECT_EQ(with["report"]["stage_seconds"]["grid"], 0.5);
+}
+
+// Issue 11's load options: how BVH position channels combine with OFFSET, and the ground joint.
+// Written only when given, so a request without them keeps its content id.
+TEST(ParamsJson, BvhPositionsAndRootJoint) {
+    const GraphRequest r = graph_request_from_json({{"bvh_positions", "replace"}, {"root_joint", "Hips"}});
+    EXPECT_EQ(r.load.bvh_positions, BvhPositions::Replace);
+    EXPECT_EQ(r.load.root_joint, "Hips");
+    const json j = graph_request_json(r);
+    EXPECT_EQ(j.at("bvh_positions"), "replace");
+    EXPECT_EQ(j.at("root_joint"), "Hips");
+    const GraphRequest back = graph_request_from_json(j);
+    EXPECT_EQ(back.load.bvh_positions, BvhPositions::Replace);
+    EXPECT_EQ(back.load.root_joint, "Hips");
+    const json plain = graph_request_json(GraphRequest{});
+    EXPECT_FALSE(plain.contains("bvh_positions"));
+    EXPECT_FALSE(plain.contains("root_joint"));
+    EXPECT_EQ(load_options_from_json({{"bvh_positions", "add"}}).bvh_positions, BvhPositions::Add);
+    EXPECT_NE(error_of([&] { load_options_from_json({{"bvh_positions", "sum"}}); })
+                  .find("params.bvh_positions must be \"add\", \"replace\" or \"auto\", got \"sum\""), std::string::npos);
+    EXPECT_NE(error_of([&] { load_options_from_json({{"root_joint", 3}}); }).find("options.root_joint must be a string"),
+              std::string::npos);
 }

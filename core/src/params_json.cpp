@@ -2,6 +2,7 @@
 #include "mograph/params_json.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <set>
 
@@ -114,6 +115,19 @@ void read_load_options(Fields& f, LoadOptions& o) {
     o.drop_tpose = f.flag("drop_tpose", o.drop_tpose);
     o.bvh_unit_scale = f.number("bvh_unit_scale", o.bvh_unit_scale);
     o.amc_fps = f.number("amc_fps", o.amc_fps);
+    const std::string positions = f.text("bvh_positions", bvh_positions_name(o.bvh_positions));
+    try {
+        o.bvh_positions = parse_bvh_positions(positions);
+    } catch (const InputError&) {
+        throw InputError("params.bvh_positions must be \"add\", \"replace\" or \"auto\", got \"" + positions + "\"");
+    }
+    o.root_joint = f.text("root_joint", o.root_joint);
+}
+
+std::string shown(double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%g", v);
+    return b;
 }
 
 void check_range(bool ok, const std::string& sentence) {
@@ -153,7 +167,9 @@ void check_params(const GraphParams& p) {
 
 void check_params(const LoadOptions& o) {
     check_range(std::isfinite(o.bvh_unit_scale) && o.bvh_unit_scale >= 0, "params.bvh_unit_scale must be >= 0 (0 = detect)");
-    check_range(o.amc_fps > 0 && o.amc_fps <= 10000, "params.amc_fps must be in (0, 10000]");
+    check_range(o.amc_fps >= limits().min_fps && o.amc_fps <= limits().max_fps,
+                "params.amc_fps must be in [" + shown(limits().min_fps) + ", " + shown(limits().max_fps) + "] Hz");
+    check_range(o.root_joint.size() <= 1024, "params.root_joint must be a joint name (at most 1024 bytes)");
 }
 
 void check_params(const TrainingSpec& t) {
@@ -235,7 +251,11 @@ json graph_params_json(const GraphParams& p) {
 }
 
 json load_options_json(const LoadOptions& o) {
-    return {{"drop_tpose", o.drop_tpose}, {"bvh_unit_scale", o.bvh_unit_scale}, {"amc_fps", o.amc_fps}};
+    json j = {{"drop_tpose", o.drop_tpose}, {"bvh_unit_scale", o.bvh_unit_scale}, {"amc_fps", o.amc_fps}};
+    // Written only when not the default, so requests without them keep their ids.
+    if (o.bvh_positions != BvhPositions::Auto) j["bvh_positions"] = bvh_positions_name(o.bvh_positions);
+    if (!o.root_joint.empty()) j["root_joint"] = o.root_joint;
+    return j;
 }
 
 json graph_request_json(const GraphRequest& r) {

@@ -7,7 +7,9 @@
 //   graph params   {fps [30], window_seconds [1/3], blend_seconds [0 = the window], ratio [0.2],
 //                   threshold [0 = none], min_clip_gap_frames [0 = the window]}
 //                   the same object is the "params" of a graph file (graph_to_json)
-//   load options   {drop_tpose [false], bvh_unit_scale [0 = detect], amc_fps [120]}
+//   load options   {drop_tpose [false], bvh_unit_scale [0 = detect], amc_fps [120],
+//                   bvh_positions ["auto" | "add" | "replace"; bvh.hpp], root_joint ["" = detected;
+//                   kinematics.hpp detect_ground_joint]} (the last two written only when given)
 //                   the server's graph request takes them beside the graph params
 //   training spec  {schedule ["exp1"; a preset or "N:DIR,..."], episodes [0 = the schedule's
 //                   own total, else the schedule scaled to it], mode ["paper" | "relative"],
