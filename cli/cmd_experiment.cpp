@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "commands.hpp"
+#include "load_args.hpp"
 #include "mograph/error.hpp"
 #include "mograph/experiment.hpp"
 #include "mograph/file_io.hpp"
@@ -17,6 +18,7 @@ namespace {
 
 struct ExpArgs {
     std::vector<std::string> data;
+    LoadArgs load;
     std::string out;
     ExperimentOptions opt;
     std::vector<double> ratios;
@@ -36,16 +38,14 @@ std::vector<std::string> split_commas(const std::string& s) {
     return v;
 }
 
-std::vector<Motion> load_clips(const std::vector<std::string>& data) {
+// The data as skeletal motions: C3D markers become a skeleton rooted at the pelvis (markers.hpp).
+std::vector<Motion> load_clips(const std::vector<std::string>& data, const LoadArgs& load) {
     std::vector<Motion> clips;
     if (data.empty()) {
         clips.push_back(make_walker());
         return clips;
     }
-    for (auto& f : load_files(data)) {
-        if (f.motion) clips.push_back(std::move(*f.motion));
-        else throw InputError(f.name + ": marker data has no skeleton; convert it first");
-    }
+    clips = load_motions(data, load.options());
     if (clips.empty()) throw InputError("--data gave no motion (an ASF needs AMC files after it)");
     return clips;
 }
@@ -76,7 +76,7 @@ void print_report(const ExperimentReport& rep) {
 }
 
 void run_paper(ExpArgs& a) {
-    std::vector<Motion> clips = load_clips(a.data);
+    std::vector<Motion> clips = load_clips(a.data, a.load);
     if (a.opt.label.empty()) a.opt.label = a.data.empty() ? "walker" : base_name(a.data.front());
     if (!a.ratios.empty()) a.opt.ratios = a.ratios;
     a.opt.modes.clear();
@@ -87,7 +87,9 @@ void run_paper(ExpArgs& a) {
     a.opt.steering = a.steering == "exact" ? Steering::ExactAngle : Steering::Bins;
     ProgressBar bar(!a.quiet);
     double t0 = now_seconds();
-    ExperimentReport rep = run_paper_experiments(clips, a.opt, [&](const std::string& s, double f) { bar(s, f); });
+    ExperimentReport rep = in_stage(a.opt.label, "experiment", [&] {
+        return run_paper_experiments(clips, a.opt, [&](const std::string& s, double f) { bar(s, f); });
+    });
     bar.done();
     std::filesystem::create_directories(a.out);
     for (const auto& [rel, bytes] : rep.files()) {
@@ -128,7 +130,8 @@ void setup_paper(CLI::App* cmd) {
     auto a = std::make_shared<ExpArgs>();
     auto* paper = cmd->add_subcommand("paper", "exp 1, 2-1, 2-2 for ratios 20/25/50 %, both modes and starts, N seeds: "
                                                "figures, metrics.json, summary.json, table.md, index.html");
-    paper->add_option("--data", a->data, "motion files (BVH, or an ASF then its AMCs); default the built-in walker");
+    paper->add_option("--data", a->data, "motion files (BVH, C3D, or an ASF then its AMCs); default the built-in walker");
+    a->load.add(paper);
     paper->add_option("--label", a->opt.label, "the data's name in the tables (default walker or the first file's name)");
     paper->add_option("--seeds", a->opt.seeds, "seeds per configuration, from --seed on (20)");
     paper->add_option("--starts", a->starts, "start protocols: random,fixed (default both; fixed:NODE for another node)");

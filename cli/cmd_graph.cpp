@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "load_args.hpp"
 #include "mograph/error.hpp"
 #include "mograph/file_io.hpp"
 #include "mograph/graph_build.hpp"
@@ -22,17 +23,13 @@ struct InputArgs {
     std::vector<std::string> files;
     bool walker = false;
     double walker_seconds = 20.0;
-    bool drop_tpose = false;
-    double unit = 0;
-    double amc_fps = 120;
+    LoadArgs load_args;
 
     void add(CLI::App* cmd) {
         cmd->add_option("files", files, "BVH, C3D, or an ASF followed by its AMC files (none: the built-in walker)");
         cmd->add_flag("--walker", walker, "use the built-in walker (also the default without files)");
         cmd->add_option("--walker-seconds", walker_seconds, "length of the built-in walker clip");
-        cmd->add_flag("--drop-tpose", drop_tpose, "drop the first BVH frame (the T-pose of the cgspeed conversions)");
-        cmd->add_option("--unit", unit, "metres per BVH unit (default: detected from the skeleton's height)");
-        cmd->add_option("--amc-fps", amc_fps, "frame rate of AMC files (they store none; CMU: 120)");
+        load_args.add(cmd);
     }
     std::vector<Motion> load() const {
         std::vector<Motion> clips;
@@ -41,15 +38,12 @@ struct InputArgs {
             o.seconds = walker_seconds;
             clips.push_back(make_walker(o));
         }
-        if (!files.empty()) {
-            LoadOptions opt;
-            opt.drop_tpose = drop_tpose;
-            opt.bvh_unit_scale = unit;
-            opt.amc_fps = amc_fps;
-            for (auto& m : load_motions(files, opt)) clips.push_back(std::move(m));
-        }
+        if (!files.empty())
+            for (auto& m : load_motions(files, load_args.options())) clips.push_back(std::move(m));
         return clips;
     }
+    // What errors of later stages name: the files, or the walker.
+    std::string label() const { return files.empty() ? std::string("walker") : inputs_label(files); }
 };
 
 struct GraphArgs {
@@ -78,7 +72,7 @@ void run_build(const InputArgs& in, const GraphArgs& ga, const std::string& out)
 
     ProgressBar bar;
     GraphBuildReport r;
-    MotionGraph g = build_motion_graph(clips, ga.params, std::ref(bar), &r);
+    MotionGraph g = in_stage(in.label(), "graph build", [&] { return build_motion_graph(clips, ga.params, std::ref(bar), &r); });
     bar.done();
     std::printf("resampled to %g fps: %d frames; window %d frames, blend %d frames\n", ga.params.fps, r.frames,
                 r.window_frames, r.blend_frames);
@@ -105,7 +99,7 @@ void run_grid_image(const InputArgs& in, const GraphArgs& ga, const std::string&
     for (auto& m : clips) clouds.push_back(motion_points(m.fps == ga.params.fps ? m : resample(m, ga.params.fps)));
     const TransitionOptions opt = transition_options(ga.params);
     ProgressBar bar;
-    GridImage img = render_grid_image(clouds, opt, size, std::ref(bar));
+    GridImage img = in_stage(in.label(), "grid image", [&] { return render_grid_image(clouds, opt, size, std::ref(bar)); });
     bar.done();
     const std::string png = encode_png(img);
     write_file_atomic(out, png);

@@ -4,27 +4,39 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "mograph/json_text.hpp"
 #include "mograph/detmath.hpp"
 #include "mograph/error.hpp"
 #include "mograph/file_io.hpp"
 #include "mograph/graph_build.hpp"
 #include "mograph/graph_io.hpp"
+#include "mograph/motion_io.hpp"
 #include "mograph/q_learning.hpp"
 #include "mograph/synthetic.hpp"
 
 namespace mograph::cli {
 
-// GRAPH argument shared by train, rollout and export-bvh: a graph file (JSON or binary), or
-// "walker" = the built-in walker's graph with default parameters.
+// GRAPH argument shared by synthesize, train, rollout and export-bvh: a graph file (JSON or
+// binary), "walker" = the built-in walker's graph with default parameters, or one motion file
+// (BVH or C3D: markers as a skeleton rooted at the pelvis) whose graph is built with defaults.
 MotionGraph load_graph_argument(const std::string& arg, ProgressBar* bar) {
+    Progress p;
+    if (bar) p = [bar](const std::string& s, double f) { (*bar)(s, f); };
+    const std::string who = base_name(arg);
     if (arg == "walker") {
-        Progress p;
-        if (bar) p = [bar](const std::string& s, double f) { (*bar)(s, f); };
         MotionGraph g = build_motion_graph({make_walker()}, GraphParams{}, p);
         if (bar) bar->done();
         return g;
     }
-    return graph_from_bytes(read_file(arg), base_name(arg));
+    std::string bytes = read_file(arg);
+    const FileFormat f = detect_format(arg, bytes);
+    if (f != FileFormat::Bvh && f != FileFormat::C3d) return graph_from_bytes(bytes, who);
+    std::vector<Motion> clips = load_motions_from_bytes({{arg, std::move(bytes)}});
+    GraphBuildReport r;
+    MotionGraph g = in_stage(who, "graph build", [&] { return build_motion_graph(clips, GraphParams{}, p, &r); });
+    if (bar) bar->done();
+    if (!r.message.empty()) throw InputError(who + ": empty graph: " + r.message);
+    return g;
 }
 
 namespace {
@@ -59,7 +71,7 @@ void run_train(const TrainArgs& a) {
     bar.done();
     double dt = now_seconds() - t0;
     Policy p = learner.policy();
-    write_file_atomic(a.out, policy_to_json(p).dump() + "\n");
+    write_file_atomic(a.out, dump_json(policy_to_json(p)) + "\n");
     const auto& r = learner.returns();
     double last = 0;
     size_t w = std::min<size_t>(100, r.size());
@@ -80,7 +92,7 @@ void run_train(const TrainArgs& a) {
 void setup_train(CLI::App& app) {
     auto a = std::make_shared<TrainArgs>();
     auto* cmd = app.add_subcommand("train", "Q-learning (seed 3.1) over a motion graph; writes a policy JSON");
-    cmd->add_option("graph", a->graph, "graph file (JSON or binary), or 'walker' for the built-in walker's graph")->required();
+    cmd->add_option("graph", a->graph, "graph file (JSON or binary), 'walker' for the built-in walker's graph, or a BVH or C3D file (its graph with default parameters)")->required();
     cmd->add_option("--schedule", a->schedule, "training schedule, e.g. 2500:+x,2500:+z or 1000:30deg (angles from +x toward +z)");
     cmd->add_option("--preset", a->preset, "exp1, exp2-1 or exp2-2 (the seed's experiments; default exp1)");
     cmd->add_option("--mode", a->mode, "paper: state (node, direction index); relative: state (node, bin of target - heading)");

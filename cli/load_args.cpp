@@ -1,6 +1,7 @@
 #include "load_args.hpp"
 
 #include "mograph/error.hpp"
+#include "mograph/file_io.hpp"
 
 namespace mograph::cli {
 
@@ -28,6 +29,13 @@ LoadOptions LoadArgs::options() const {
     }
     o.root_joint = root_joint;
     return o;
+}
+
+std::string inputs_label(const std::vector<std::string>& files) {
+    if (files.empty()) return "(no files)";
+    std::string s = base_name(files.front());
+    if (files.size() > 1) s += " and " + std::to_string(files.size() - 1) + " more file" + (files.size() > 2 ? "s" : "");
+    return s;
 }
 
 double parse_unit(const std::string& u) {

@@ -3,6 +3,7 @@
 #pragma once
 #include <CLI/CLI.hpp>
 #include <string>
+#include <vector>
 
 #include "mograph/motion_io.hpp"
 
@@ -18,6 +19,9 @@ struct LoadArgs {
     void add(CLI::App* cmd);
     LoadOptions options() const;     // InputError for a bad --unit or --bvh-positions
 };
+
+// "walk.bvh" or "walk.bvh and 3 more files": the inputs, as errors of later stages name them.
+std::string inputs_label(const std::vector<std::string>& files);
 
 // --unit: a name (m, cm, mm, inch, asf = CMU's 1/0.45 inch), metres per file unit, or auto (0).
 double parse_unit(const std::string& u);
