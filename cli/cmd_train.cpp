@@ -18,7 +18,7 @@ namespace mograph::cli {
 
 // GRAPH argument shared by synthesize, train, rollout and export-bvh: a graph file (JSON or
 // binary), "walker" = the built-in walker's graph with default parameters, or one motion file
-// (BVH or C3D: markers as a skeleton rooted at the pelvis) whose graph is built with defaults.
+// (BVH, C3D: markers as a skeleton rooted at the pelvis, glTF, FBX) whose graph is built with defaults.
 MotionGraph load_graph_argument(const std::string& arg, ProgressBar* bar) {
     Progress p;
     if (bar) p = [bar](const std::string& s, double f) { (*bar)(s, f); };
@@ -30,7 +30,7 @@ MotionGraph load_graph_argument(const std::string& arg, ProgressBar* bar) {
     }
     std::string bytes = read_file(arg);
     const FileFormat f = detect_format(arg, bytes);
-    if (f != FileFormat::Bvh && f != FileFormat::C3d) return graph_from_bytes(bytes, who);
+    if (f == FileFormat::Unknown) return graph_from_bytes(bytes, who);  // .json, .bin: a graph file
     std::vector<Motion> clips = load_motions_from_bytes({{arg, std::move(bytes)}});
     GraphBuildReport r;
     MotionGraph g = in_stage(who, "graph build", [&] { return build_motion_graph(clips, GraphParams{}, p, &r); });

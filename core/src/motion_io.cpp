@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 
+#include "mograph/anim_import.hpp"
 #include "mograph/asf_amc.hpp"
 #include "mograph/bvh.hpp"
 #include "mograph/c3d.hpp"
@@ -19,6 +20,8 @@ const char* format_name(FileFormat f) {
         case FileFormat::Asf: return "asf";
         case FileFormat::Amc: return "amc";
         case FileFormat::C3d: return "c3d";
+        case FileFormat::Gltf: return "gltf";
+        case FileFormat::Fbx: return "fbx";
         default: return "unknown";
     }
 }
@@ -48,6 +51,10 @@ FileFormat detect_format(const std::string& name, std::string_view bytes) {
     if (e == "asf") return FileFormat::Asf;
     if (e == "amc") return FileFormat::Amc;
     if (e == "c3d") return FileFormat::C3d;
+    if (e == "gltf" || e == "glb") return FileFormat::Gltf;
+    if (e == "fbx") return FileFormat::Fbx;
+    if (looks_like_gltf(bytes)) return FileFormat::Gltf;
+    if (looks_like_fbx(bytes)) return FileFormat::Fbx;
     if (starts_with_word(bytes, "HIERARCHY")) return FileFormat::Bvh;
     if (bytes.size() >= 512 && (unsigned char)bytes[1] == 0x50) return FileFormat::C3d;
     std::string_view head = bytes.substr(0, 4096);
@@ -59,9 +66,10 @@ FileFormat detect_format(const std::string& name, std::string_view bytes) {
 }
 
 namespace {
-// One file into lf (false: an ASF, kept for the AMC files after it).
+// One file into lf (false: an ASF, kept for the AMC files after it, or a glTF/FBX file, whose
+// clips went into `clips`, one entry each).
 bool load_one(const NamedBytes& f, LoadedFile& lf, const LoadOptions& opt, std::optional<AsfSkeleton>& asf,
-              bool& asf_used, std::string& asf_name) {
+              bool& asf_used, std::string& asf_name, std::vector<LoadedFile>& clips) {
     switch (lf.format) {
         case FileFormat::Bvh: {
             BvhOptions o;
@@ -89,8 +97,19 @@ bool load_one(const NamedBytes& f, LoadedFile& lf, const LoadOptions& opt, std::
         case FileFormat::C3d:
             lf.markers = parse_c3d(f.bytes, lf.name);
             return true;
+        case FileFormat::Gltf:
+        case FileFormat::Fbx: {
+            AnimSampleOptions o;
+            o.fps = opt.anim_fps;
+            auto ms = lf.format == FileFormat::Gltf ? import_gltf(f.bytes, lf.name, o) : import_fbx(f.bytes, lf.name, o);
+            for (auto& m : ms) {
+                m.skeleton.ground_joint = detect_ground_joint(m);  // an armature node that never moves hands on
+                clips.push_back({m.name, lf.format, std::move(m), std::nullopt});
+            }
+            return false;
+        }
         default:
-            throw ParseError(lf.name, 0, "unknown file format (expected .bvh, .asf + .amc, or .c3d)");
+            throw ParseError(lf.name, 0, "unknown file format (expected .bvh, .asf + .amc, .c3d, .gltf/.glb or .fbx)");
     }
 }
 }  // namespace
@@ -104,10 +123,13 @@ std::vector<LoadedFile> load_files_from_bytes(const std::vector<NamedBytes>& fil
         LoadedFile lf;
         lf.name = base_name(f.name);
         lf.format = detect_format(f.name, f.bytes);
-        const bool keep = in_stage(lf.name, "load", [&] { return load_one(f, lf, opt, asf, asf_used, asf_name); });
-        if (!keep) continue;
-        if (lf.motion && !opt.root_joint.empty()) set_ground_joint(*lf.motion, opt.root_joint);
-        out.push_back(std::move(lf));
+        std::vector<LoadedFile> clips;
+        const bool keep = in_stage(lf.name, "load", [&] { return load_one(f, lf, opt, asf, asf_used, asf_name, clips); });
+        if (keep) clips.push_back(std::move(lf));
+        for (auto& c : clips) {
+            if (c.motion && !opt.root_joint.empty()) set_ground_joint(*c.motion, opt.root_joint);
+            out.push_back(std::move(c));
+        }
     }
     if (asf && !asf_used) throw InputError(asf_name + ": this ASF skeleton has no AMC file after it");
     return out;

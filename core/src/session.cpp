@@ -283,7 +283,7 @@ nlohmann::json Session::value_iteration() {
 // ---- replay and steering -----------------------------------------------------------------------
 
 Session::Replay Session::rollout(const std::string& replay_schedule, uint64_t seed) {
-    const MotionGraph& g = impl_->need_graph();
+    impl_->need_graph();  // throws when there is none
     if (!impl_->policy || !impl_->env) throw InputError("no policy yet: train first (or run value iteration)");
     Schedule replay = parse_replay_schedule(replay_schedule);
     RolloutOptions opt = replay_options(*impl_->env, *impl_->policy);
