@@ -7,7 +7,7 @@ import { Curve } from './panels/curve.js';
 import { GraphView } from './panels/graph-view.js';
 import { GridView } from './panels/grid-view.js';
 import { RowsEditor, Compass, PRESETS } from './panels/schedule.js';
-import { DataPanel, readParams, sortForLoading } from './panels/data.js';
+import { DataPanel, readParams, readLoadOptions, sortForLoading } from './panels/data.js';
 import { Messages } from './panels/messages.js';
 import { ServerApi } from './server-api.js';
 import { BrowserCompute, ServerCompute } from './compute.js';
@@ -116,7 +116,9 @@ async function buildGraph() {
   $('graph-summary').textContent = 'building…';
   setStatus('building the motion graph…');
   try {
-    const r = await compute.buildGraph(readParams(), buildProgress);
+    // the server loads its datasets per request, so the load options travel with the graph params
+    const params = compute.where === 'server' ? { ...readParams(), ...readLoadOptions() } : readParams();
+    const r = await compute.buildGraph(params, buildProgress);
     noteDeprecated(r.deprecated);
     if (compute.where === 'browser') status.browserBuilds++;
     status.server.graphId = r.graphId ?? null;
@@ -168,7 +170,7 @@ const data = new DataPanel({
     const payload = await Promise.all(sorted.map(async (f) => ({ name: f.name, bytes: await f.arrayBuffer() })));
     let r;
     try {
-      r = await worker.call('loadFiles', { files: payload }, null, payload.map((p) => p.bytes));
+      r = await worker.call('loadFiles', { files: payload, options: readLoadOptions() }, null, payload.map((p) => p.bytes));
     } catch (e) {
       setStatus('ready');
       throw e;  // the old motions and graph stay as they were

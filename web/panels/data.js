@@ -43,3 +43,16 @@ export function readParams() {
   return { window_seconds: num('p-window'), ratio: num('p-ratio'), threshold: num('p-threshold'),
     blend_seconds: num('p-blend'), fps: num('p-fps') };
 }
+
+// Load options of the one JSON dialect (params_json.hpp): how BVH position channels combine with
+// OFFSET (bvh.hpp) and the joint that carries the body's translation. Only the ones given, so a
+// request without them keeps its id. The browser applies them when files load, the server when
+// it builds a graph.
+export function readLoadOptions() {
+  const o = {};
+  const positions = document.getElementById('l-bvh-positions').value;
+  if (positions !== 'auto') o.bvh_positions = positions;
+  const root = document.getElementById('l-root-joint').value.trim();
+  if (root) o.root_joint = root;
+  return o;
+}
