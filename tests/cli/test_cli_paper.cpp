@@ -72,3 +72,24 @@ TEST(PaperCli, ExperimentTwiceGivesTheSameTable_ReadmeTakesIt) {
     EXPECT_EQ(run_cli("experiment paper --steering round --out " + d + "c"), 2);
     fs::remove_all(d);
 }
+
+// Issue 11: C3D wherever a motion is accepted, the loader flags on experiment paper, and `walker`
+// or a motion file wherever a GRAPH is expected.
+TEST(PaperCli, MarkersAndOtherToolsFilesRunTheExperiment) {
+    const std::string d = test::scratch_dir();
+    const std::string markers = test::test_data("other_tools/walk_markers.c3d");
+    const std::string args = "experiment paper --seeds 1 --episodes 200 --ratios 0.2 --modes paper -q --data ";
+    ASSERT_EQ(run_cli(args + markers + " --out " + d + "c", d + "c.log"), 0) << test::read_file(d + "c.log");
+    EXPECT_NE(test::read_file(d + "c/table.md").find("| walk_markers.c3d | 20 % |"), std::string::npos);
+    const std::string stat = test::test_data("other_tools/static_root.bvh");
+    EXPECT_EQ(run_cli(args + stat + " --root-joint Hips --bvh-positions replace --out " + d + "s"), 0);
+    EXPECT_EQ(run_cli(args + stat + " --root-joint Pelvis --out " + d + "x", d + "x.log"), 2);
+    EXPECT_NE(test::read_file(d + "x.log").find("static_root.bvh: --root-joint 'Pelvis' is not a joint"), std::string::npos)
+        << test::read_file(d + "x.log");
+    EXPECT_EQ(run_cli(args + stat + " --bvh-positions sum --out " + d + "x"), 2);
+    ASSERT_EQ(run_cli("train " + markers + " --episodes 200 -q -o " + d + "p.json", d + "t.log"), 0) << test::read_file(d + "t.log");
+    EXPECT_EQ(run_cli("rollout " + markers + " " + d + "p.json --schedule 10:+x -o " + d + "r.json"), 0);
+    EXPECT_EQ(run_cli("synthesize walker --random-walk 10 -o " + d + "w.bvh"), 0);
+    EXPECT_TRUE(fs::exists(d + "w.bvh"));
+    fs::remove_all(d);
+}
