@@ -57,7 +57,7 @@ template <class F> val guarded(F&& f) {
 }
 
 val json_val(const json& j) {  // parsed by JSON.parse on the JS side: cheap and exact
-    return val::global("JSON").call<val>("parse", dump_json(j));
+    return val::global("JSON").call<val>("parse", mograph::dump_json(j));
 }
 
 class JsSession {
