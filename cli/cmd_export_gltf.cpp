@@ -11,6 +11,7 @@
 #include "mograph/error.hpp"
 #include "mograph/file_io.hpp"
 #include "mograph/gltf_write.hpp"
+#include "mograph/json_text.hpp"
 #include "mograph/kinematics.hpp"
 #include "mograph/motion_io.hpp"
 #include "mograph/rollout.hpp"
@@ -75,7 +76,7 @@ std::string positions_json(const Motion& m) {
         frames.push_back(std::move(row));
     }
     clip["positions"] = std::move(frames);
-    return nlohmann::json{{"file", m.name}, {"clips", {clip}}}.dump() + "\n";
+    return dump_json(nlohmann::json{{"file", m.name}, {"clips", {clip}}}) + "\n";
 }
 
 void run(const ExportArgs& e) {

@@ -6,6 +6,7 @@
 
 #include "commands.hpp"
 #include "mpi_exchange.hpp"
+#include "load_args.hpp"
 #include "mograph/error.hpp"
 #include "mograph/file_io.hpp"
 #include "mograph/graph_build.hpp"
@@ -24,9 +25,7 @@ struct InputArgs {
     bool walker = false;
     double walker_seconds = 20.0;
     int walkers = 0;
-    bool drop_tpose = false;
-    double unit = 0;
-    double amc_fps = 120;
+    LoadArgs load_args;
 
     void add(CLI::App* cmd) {
         cmd->add_option("files", files, "BVH, C3D, or an ASF followed by its AMC files (none: the built-in walker)");
@@ -34,9 +33,7 @@ struct InputArgs {
         cmd->add_option("--walker-seconds", walker_seconds, "length of the built-in walker clip");
         cmd->add_option("--walkers", walkers, "a synthetic database instead: this many walkers of varied speed and turns, "
                                               "--walker-seconds each");
-        cmd->add_flag("--drop-tpose", drop_tpose, "drop the first BVH frame (the T-pose of the cgspeed conversions)");
-        cmd->add_option("--unit", unit, "metres per BVH unit (default: detected from the skeleton's height)");
-        cmd->add_option("--amc-fps", amc_fps, "frame rate of AMC files (they store none; CMU: 120)");
+        load_args.add(cmd);
     }
     std::vector<Motion> load() const {
         std::vector<Motion> clips;
@@ -46,20 +43,20 @@ struct InputArgs {
             o.seconds = walker_seconds;
             clips.push_back(make_walker(o));
         }
-        if (!files.empty()) {
-            LoadOptions opt;
-            opt.drop_tpose = drop_tpose;
-            opt.bvh_unit_scale = unit;
-            opt.amc_fps = amc_fps;
-            for (auto& m : load_motions(files, opt)) clips.push_back(std::move(m));
-        }
+        if (!files.empty())
+            for (auto& m : load_motions(files, load_args.options())) clips.push_back(std::move(m));
         return clips;
     }
+    // What errors of later stages name: the files, or the walker.
+    std::string label() const { return files.empty() ? std::string("walker") : inputs_label(files); }
 };
 
 struct GraphArgs {
     GraphParams params;
+    int threads = 0;
     void add(CLI::App* cmd) {
+        cmd->add_option("--threads", threads, "grid worker threads of this process (default: the cores; under mpirun, "
+                                              "a node's cores split among its ranks); never changes the result");
         cmd->add_option("--window", params.window_seconds, "Kovar window in seconds (default 1/3)");
         cmd->add_option("--ratio", params.ratio, "keep this fraction of the local minima (paper: 0.2, 0.25, 0.5)");
         cmd->add_option("--threshold", params.threshold, "keep only local minima below this Eq.1 distance (0 = none)");
@@ -96,7 +93,9 @@ void run_build(const InputArgs& in, const GraphArgs& ga, const std::string& out)
 
     ProgressBar bar(root);  // progress from rank 0 only
     GraphBuildReport r;
-    MotionGraph g = build_motion_graph(clips, ga.params, std::ref(bar), &r, nullptr, mpi.exchange());
+    MotionGraph g = in_stage(in.label(), "graph build", [&] {
+        return build_motion_graph(clips, ga.params, std::ref(bar), &r, nullptr, mpi.exchange(ga.threads));
+    });
     bar.done();
     if (mpi.active()) {
         std::fflush(stdout);
@@ -129,7 +128,7 @@ void run_grid_image(const InputArgs& in, const GraphArgs& ga, const std::string&
     for (auto& m : clips) clouds.push_back(motion_points(m.fps == ga.params.fps ? m : resample(m, ga.params.fps)));
     const TransitionOptions opt = transition_options(ga.params);
     ProgressBar bar;
-    GridImage img = render_grid_image(clouds, opt, size, std::ref(bar));
+    GridImage img = in_stage(in.label(), "grid image", [&] { return render_grid_image(clouds, opt, size, std::ref(bar)); });
     bar.done();
     const std::string png = encode_png(img);
     write_file_atomic(out, png);

@@ -51,6 +51,18 @@ void ProgressBar::done() {
 
 }  // namespace mograph::cli
 
+// "graph build": the subcommands the user gave, for errors no stage named.
+static std::string command_path(const CLI::App& app) {
+    std::string path;
+    for (const CLI::App* a = &app;;) {
+        auto subs = a->get_subcommands();
+        if (subs.empty()) break;
+        a = subs.front();
+        path += (path.empty() ? "" : " ") + a->get_name();
+    }
+    return path.empty() ? "mograph" : path;
+}
+
 int main(int argc, char** argv) {
     mograph::cli::MpiJob mpi(&argc, &argv);  // a no-op unless started by mpirun
     CLI::App app{"mograph: motion graphs from motion capture, and reinforcement learning to walk them"};
@@ -75,8 +87,12 @@ int main(int argc, char** argv) {
         return code;
     } catch (const mograph::InputError& e) {
         return fail(2, std::string("mograph: ") + e.what());
-    } catch (const std::exception& e) {
+    } catch (const mograph::StageError& e) {  // names the input and the stage already
         return fail(1, std::string("mograph: error: ") + e.what());
+    } catch (const std::bad_alloc&) {
+        return fail(1, "mograph: error: " + command_path(app) + ": out of memory");
+    } catch (const std::exception& e) {  // a stage no command wrapped: name the command at least
+        return fail(1, "mograph: error: " + command_path(app) + ": " + e.what());
     }
     return 0;
 }

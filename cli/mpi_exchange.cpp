@@ -58,9 +58,16 @@ MpiJob::~MpiJob() {
     if (g_job == this) g_job = nullptr;
 }
 
-const ShardExchange* MpiJob::exchange() {
+const ShardExchange* MpiJob::exchange(int threads) {
+    if (!launched_) {
+        if (threads <= 0) return nullptr;
+        exchange_ = std::make_unique<ShardExchange>();  // one process: its own shard
+        exchange_->threads = threads;
+        exchange_->sum = [](int64_t v) { return v; };
+        exchange_->gather = [](const std::vector<char>& b) { return b; };
+        return exchange_.get();
+    }
 #ifdef MOGRAPH_HAVE_MPI
-    if (!launched_) return nullptr;
     if (!exchange_) {
         exchange_ = std::make_unique<ShardExchange>();
         exchange_->shard = {rank_, size_};
@@ -94,6 +101,7 @@ const ShardExchange* MpiJob::exchange() {
             return all;
         };
     }
+    if (threads > 0) exchange_->threads = threads;
     return exchange_.get();
 #else
     return nullptr;

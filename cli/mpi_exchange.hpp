@@ -23,7 +23,8 @@ public:
     bool exchanged() const { return exchanged_; }  // a collective call has started
     // The exchange of this job (null without MPI). Once used, a failure on one rank aborts the
     // job (fail()), because the others would wait for it for ever.
-    const ShardExchange* exchange();
+    // `threads` > 0 sets this process's grid workers (without MPI too: then one shard, itself).
+    const ShardExchange* exchange(int threads = 0);
     // Called by main on an error: ends the job cleanly when no collective call has started yet
     // (every rank read the same inputs and fails alike), aborts it otherwise.
     [[noreturn]] void fail(int code);

@@ -97,11 +97,11 @@ export async function sampleAnimFile(name, bytes, fps, check = null) {
 // The page's loadFiles for a drop: BVH/ASF/AMC/C3D go to the core as bytes; glTF/GLB/FBX are
 // sampled here and handed over as motions. A drop mixing the two kinds is refused (a session
 // holds the motions of one load).
-export async function loadDroppedFiles(worker, payload, fps) {
+export async function loadDroppedFiles(worker, payload, fps, options = {}) {
   const bin = payload.find((p) => /\.bin$/i.test(p.name));
   if (bin) throw new Error(`${bin.name}: separate glTF buffers are not read: export a .glb, or a .gltf with embedded buffers`);
   const anim = payload.filter((p) => isAnimFile(p.name));
-  if (!anim.length) return worker.call('loadFiles', { files: payload }, null, payload.map((p) => p.bytes));
+  if (!anim.length) return worker.call('loadFiles', { files: payload, options }, null, payload.map((p) => p.bytes));
   if (anim.length !== payload.length)
     throw new Error(`drop glTF/GLB/FBX files on their own, not together with ${payload.filter((p) => !isAnimFile(p.name)).map((p) => p.name).join(', ')}`);
   const check = async (name, bytes) => worker.call('checkFile', { name, bytes });

@@ -9,6 +9,7 @@
 #include "mograph/c3d.hpp"
 #include "mograph/error.hpp"
 #include "mograph/file_io.hpp"
+#include "mograph/kinematics.hpp"
 #include "mograph/markers.hpp"
 
 namespace mograph {
@@ -64,6 +65,55 @@ FileFormat detect_format(const std::string& name, std::string_view bytes) {
     return FileFormat::Unknown;
 }
 
+namespace {
+// One file into lf (false: an ASF, kept for the AMC files after it, or a glTF/FBX file, whose
+// clips went into `clips`, one entry each).
+bool load_one(const NamedBytes& f, LoadedFile& lf, const LoadOptions& opt, std::optional<AsfSkeleton>& asf,
+              bool& asf_used, std::string& asf_name, std::vector<LoadedFile>& clips) {
+    switch (lf.format) {
+        case FileFormat::Bvh: {
+            BvhOptions o;
+            o.unit_scale = opt.bvh_unit_scale;
+            o.drop_tpose = opt.drop_tpose;
+            o.positions = opt.bvh_positions;
+            lf.motion = parse_bvh(f.bytes, lf.name, o);
+            return true;
+        }
+        case FileFormat::Asf:
+            if (asf && !asf_used) throw InputError(asf_name + ": this ASF skeleton has no AMC file after it");
+            asf = parse_asf(f.bytes, lf.name);
+            asf_name = lf.name;
+            asf_used = false;
+            return false;
+        case FileFormat::Amc: {
+            if (!asf) throw ParseError(lf.name, 0, "an AMC file needs its ASF skeleton listed before it");
+            AmcOptions o;
+            o.fps = opt.amc_fps;
+            o.unit_scale = opt.asf_unit_scale;
+            lf.motion = parse_amc(f.bytes, *asf, lf.name, o);
+            asf_used = true;
+            return true;
+        }
+        case FileFormat::C3d:
+            lf.markers = parse_c3d(f.bytes, lf.name);
+            return true;
+        case FileFormat::Gltf:
+        case FileFormat::Fbx: {
+            AnimSampleOptions o;
+            o.fps = opt.anim_fps;
+            auto ms = lf.format == FileFormat::Gltf ? import_gltf(f.bytes, lf.name, o) : import_fbx(f.bytes, lf.name, o);
+            for (auto& m : ms) {
+                m.skeleton.ground_joint = detect_ground_joint(m);  // an armature node that never moves hands on
+                clips.push_back({m.name, lf.format, std::move(m), std::nullopt});
+            }
+            return false;
+        }
+        default:
+            throw ParseError(lf.name, 0, "unknown file format (expected .bvh, .asf + .amc, .c3d, .gltf/.glb or .fbx)");
+    }
+}
+}  // namespace
+
 std::vector<LoadedFile> load_files_from_bytes(const std::vector<NamedBytes>& files, const LoadOptions& opt) {
     std::vector<LoadedFile> out;
     std::optional<AsfSkeleton> asf;
@@ -73,48 +123,18 @@ std::vector<LoadedFile> load_files_from_bytes(const std::vector<NamedBytes>& fil
         LoadedFile lf;
         lf.name = base_name(f.name);
         lf.format = detect_format(f.name, f.bytes);
-        switch (lf.format) {
-            case FileFormat::Bvh: {
-                BvhOptions o;
-                o.unit_scale = opt.bvh_unit_scale;
-                o.drop_tpose = opt.drop_tpose;
-                lf.motion = parse_bvh(f.bytes, lf.name, o);
-                break;
-            }
-            case FileFormat::Asf:
-                if (asf && !asf_used) throw InputError(asf_name + ": this ASF skeleton has no AMC file after it");
-                asf = parse_asf(f.bytes, lf.name);
-                asf_name = lf.name;
-                asf_used = false;
-                continue;
-            case FileFormat::Amc: {
-                if (!asf) throw ParseError(lf.name, 0, "an AMC file needs its ASF skeleton listed before it");
-                AmcOptions o;
-                o.fps = opt.amc_fps;
-                o.unit_scale = opt.asf_unit_scale;
-                lf.motion = parse_amc(f.bytes, *asf, lf.name, o);
-                asf_used = true;
-                break;
-            }
-            case FileFormat::C3d:
-                lf.markers = parse_c3d(f.bytes, lf.name);
-                break;
-            case FileFormat::Gltf:
-            case FileFormat::Fbx: {  // one entry per clip
-                AnimSampleOptions o;
-                o.fps = opt.anim_fps;
-                auto clips = lf.format == FileFormat::Gltf ? import_gltf(f.bytes, lf.name, o) : import_fbx(f.bytes, lf.name, o);
-                for (auto& m : clips) out.push_back({m.name, lf.format, std::move(m), std::nullopt});
-                continue;
-            }
-            default:
-                throw ParseError(lf.name, 0, "unknown file format (expected .bvh, .asf + .amc, .c3d, .gltf/.glb or .fbx)");
+        std::vector<LoadedFile> clips;
+        const bool keep = in_stage(lf.name, "load", [&] { return load_one(f, lf, opt, asf, asf_used, asf_name, clips); });
+        if (keep) clips.push_back(std::move(lf));
+        for (auto& c : clips) {
+            if (c.motion && !opt.root_joint.empty()) set_ground_joint(*c.motion, opt.root_joint);
+            out.push_back(std::move(c));
         }
-        out.push_back(std::move(lf));
     }
     if (asf && !asf_used) throw InputError(asf_name + ": this ASF skeleton has no AMC file after it");
     return out;
 }
+
 
 std::vector<LoadedFile> load_files(const std::vector<std::string>& paths, const LoadOptions& opt) {
     std::vector<NamedBytes> files;
@@ -122,23 +142,28 @@ std::vector<LoadedFile> load_files(const std::vector<std::string>& paths, const 
     return load_files_from_bytes(files, opt);
 }
 
+Motion as_motion(LoadedFile&& f, const LoadOptions& opt) {
+    if (f.motion) return std::move(*f.motion);
+    if (!f.markers) throw InputError(f.name + ": holds no motion");
+    Motion m = in_stage(f.name, "markers to skeleton", [&] { return markers_to_motion(*f.markers); });
+    if (!opt.root_joint.empty()) set_ground_joint(m, opt.root_joint);
+    return m;
+}
+
 namespace {
-std::vector<Motion> as_motions(std::vector<LoadedFile>&& files) {
+std::vector<Motion> as_motions(std::vector<LoadedFile>&& files, const LoadOptions& opt) {
     std::vector<Motion> out;
-    for (auto& f : files) {
-        if (f.motion) out.push_back(std::move(*f.motion));
-        else if (f.markers) out.push_back(markers_to_motion(*f.markers));
-    }
+    for (auto& f : files) out.push_back(as_motion(std::move(f), opt));
     return out;
 }
 }  // namespace
 
 std::vector<Motion> load_motions_from_bytes(const std::vector<NamedBytes>& files, const LoadOptions& opt) {
-    return as_motions(load_files_from_bytes(files, opt));
+    return as_motions(load_files_from_bytes(files, opt), opt);
 }
 
 std::vector<Motion> load_motions(const std::vector<std::string>& paths, const LoadOptions& opt) {
-    return as_motions(load_files(paths, opt));
+    return as_motions(load_files(paths, opt), opt);
 }
 
 }  // namespace mograph
