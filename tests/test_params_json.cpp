@@ -193,7 +193,8 @@ TEST(ParamsJson, SummaryShapeOfAHandMadeGraph) {
     EXPECT_EQ(s["transition_count"], 1);
     EXPECT_EQ(s["frames_in_original_edges"], 30);
     EXPECT_EQ(s["clip_count"], 1);
-    EXPECT_EQ(s["clips"], json::parse(R"([{"name": "a", "frames": 31, "fps": 30.0}])"));
+    // kept_frames: the originals 0-10 and 10-30 meet at frame 10, so the clip is kept whole.
+    EXPECT_EQ(s["clips"], json::parse(R"([{"name": "a", "frames": 31, "fps": 30.0, "kept_frames": [[0, 30]]}])"));
     EXPECT_EQ(s["nodes"][2], json::parse(R"({"clip": 0, "frame": 30})"));
     EXPECT_EQ(s["edges"][2]["kind"], "transition");
     EXPECT_EQ(s["params"], graph_params_json(g.params));

@@ -52,6 +52,8 @@ double closure_of(const RolloutResult& r) {
     return len > 0 ? end / len : 0.0;
 }
 
+}  // namespace
+
 nlohmann::json replay_metrics(const RolloutResult& r, const Schedule& replay, const char* label) {
     nlohmann::json j;
     j["label"] = label;
@@ -87,6 +89,8 @@ nlohmann::json replay_metrics(const RolloutResult& r, const Schedule& replay, co
     j["end_distance_over_path"] = closure_of(r);
     return j;
 }
+
+namespace {
 
 nlohmann::json training_metrics(const QLearner& learner, const ConfigSetup& c, const QParams& qp, double seconds) {
     const auto& ret = learner.returns();

@@ -5,6 +5,7 @@
 #include "experiment_internal.hpp"
 #include "mograph/error.hpp"
 #include "mograph/graph_build.hpp"
+#include "mograph/plan_data.hpp"
 #include "mograph/stats.hpp"
 
 namespace mograph {
@@ -29,6 +30,19 @@ nlohmann::json optimum_metrics(const ConfigSetup& c) {
     return o;
 }
 
+// The first seed's figure lines (dense, as the SVGs draw them bold) as plan-view data.
+nlohmann::json plan_of(const ConfigSetup& c, const SeedOutcome& s) {
+    auto episode = [&](const EpisodeTrace& e) {
+        const TrajectoryLine t = figure_line(*c.env, e.poses, e.edges, std::vector<int>(e.edges.size(), 0), true);
+        return plan_line_json(t.poses, t.segment, {direction_label(e.target_angle)}, {e.target_angle});
+    };
+    std::vector<double> angles;
+    for (const auto& seg : c.horizon.segments) angles.push_back(seg.angle);
+    const TrajectoryLine h = figure_line(*c.env, s.horizon.poses, s.horizon.edges, s.horizon.segment, true);
+    return {{"first", episode(s.first)}, {"last", episode(s.last)},
+            {"horizon", plan_line_json(h.poses, h.segment, labels_of(c.horizon), angles)}};
+}
+
 ExperimentConfig run_configuration(const ConfigSetup& c, const Progress& progress) {
     const ExperimentOptions& opt = *c.opt;
     ExperimentConfig cfg;
@@ -50,6 +64,7 @@ ExperimentConfig run_configuration(const ConfigSetup& c, const Progress& progres
     cfg.svg_curve = f.curve;
     cfg.svg_replay = f.replay;
     cfg.svg_horizon = f.horizon;
+    if (!seeds.empty()) cfg.plan = plan_of(c, seeds.front());
     nlohmann::json& m = cfg.metrics;
     m["id"] = c.id;
     m["experiment"] = c.experiment;

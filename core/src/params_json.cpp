@@ -1,11 +1,13 @@
 // The JSON dialect of params_json.hpp: one reader and one writer per parameter set.
 #include "mograph/params_json.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <set>
 
 #include "mograph/error.hpp"
+#include "mograph/experiment.hpp"
 #include "mograph/graph_build.hpp"
 #include "mograph/grid_image.hpp"
 #include "mograph/limits.hpp"
@@ -62,6 +64,19 @@ public:
         if (!v) return fallback;
         if (!v->is_string()) throw InputError(path(key) + " must be a string");
         return v->get<std::string>();
+    }
+    // A JSON array (null when absent); `each` reads every item, naming it "key[i]" in errors.
+    template <class F> bool list(const std::string& key, F&& each) {
+        const json* v = find(key);
+        if (!v) return false;
+        if (!v->is_array()) throw InputError(path(key) + " must be a list");
+        for (size_t i = 0; i < v->size(); ++i) each((*v)[i], path(key) + "[" + std::to_string(i) + "]");
+        return true;
+    }
+    const json* object(const std::string& key) {
+        const json* v = find(key);
+        if (v && !v->is_object()) throw InputError(path(key) + " must be a JSON object");
+        return v;
     }
     void no_others() const {
         for (auto it = obj_.begin(); it != obj_.end(); ++it)
@@ -169,6 +184,29 @@ void check_params(const TrainingSpec& t) {
     check_range(t.schedule.total() * t.q.max_steps <= 2e9, "episodes x max_steps is too large for one training job");
 }
 
+void check_params(const ExperimentOptions& o) {
+    check_range(!o.ratios.empty() && !o.experiments.empty() && !o.modes.empty() && !o.starts.empty(),
+                "ratios, experiments, modes and starts each need at least one entry");
+    for (double r : o.ratios) check_range(r > 0 && r <= 1, "ratios must be in (0, 1]");
+    for (const auto& e : o.experiments) training_preset(e);  // throws the list of presets
+    check_range(o.seeds >= 1 && o.seeds <= 1000, "seeds must be in [1, 1000]");
+    check_range(o.episodes >= 1 && o.episodes <= limits().max_episodes,
+                "episodes must be in [1, " + std::to_string(limits().max_episodes) + "]");
+    check_range(o.bins >= 2 && o.bins <= 4096, "bins must be in [2, 4096]");
+    check_q_params(resolved(o.q, StateMode::Paper));
+    check_q_params(resolved(o.q, StateMode::Relative));
+    GraphParams g = o.graph;
+    g.ratio = o.ratios.front();
+    check_params(g);
+    check_range(o.replay_seconds > 0 && o.replay_seconds <= 3600, "replay_seconds must be in (0, 3600]");
+    check_range(o.heading_seconds > 0 && o.heading_seconds <= 3600, "heading_seconds must be in (0, 3600]");
+    check_range(o.heading_lead_in >= 0 && o.heading_lead_in <= 3600, "heading_lead_in must be in [0, 3600]");
+    check_range(o.course_lookahead >= 0 && o.course_lookahead <= 1000, "course_lookahead must be in [0, 1000] metres");
+    const double runs = double(o.ratios.size() * o.experiments.size() * o.modes.size() * o.starts.size()) * o.seeds;
+    check_range(runs * double(o.episodes) * o.q.max_steps <= 2e10,
+                "the experiments would take more than 2e10 training steps: fewer seeds, episodes or configurations");
+}
+
 // ---- readers -----------------------------------------------------------------------------------
 
 GraphParams graph_params_from_json(const json& params, Deprecations* deprecated) {
@@ -227,6 +265,51 @@ TrainingSpec training_spec_from_json(const json& spec, Deprecations* deprecated)
     return t;
 }
 
+ExperimentOptions experiment_options_from_json(const json& options) {
+    Fields f(options, "", nullptr);
+    ExperimentOptions o;
+    auto number_of = [](const json& v, const std::string& where) {
+        if (!v.is_number()) throw InputError(where + " must be a number");
+        return v.get<double>();
+    };
+    auto text_of = [](const json& v, const std::string& where) {
+        if (!v.is_string()) throw InputError(where + " must be a string");
+        return v.get<std::string>();
+    };
+    std::vector<double> ratios;
+    if (f.list("ratios", [&](const json& v, const std::string& w) { ratios.push_back(number_of(v, w)); })) o.ratios = ratios;
+    std::vector<std::string> exps;
+    if (f.list("experiments", [&](const json& v, const std::string& w) { exps.push_back(text_of(v, w)); })) o.experiments = exps;
+    std::vector<StateMode> modes;
+    if (f.list("modes", [&](const json& v, const std::string& w) { modes.push_back(parse_mode(text_of(v, w))); })) o.modes = modes;
+    std::vector<StartSpec> starts;
+    if (f.list("starts", [&](const json& v, const std::string& w) { starts.push_back(parse_start(text_of(v, w))); })) o.starts = starts;
+    o.seeds = int(std::max(-1L, std::min(f.whole("seeds", o.seeds), 1L << 20)));
+    o.q.seed = f.unsigned_whole("seed", o.q.seed);
+    o.episodes = std::max(-1L, std::min(f.whole("episodes", o.episodes), 1L << 40));
+    o.q.max_steps = int(std::max(-1L, std::min(f.whole("max_steps", o.q.max_steps), 1L << 30)));
+    o.q.mu = f.number("mu", o.q.mu);
+    o.q.gamma = f.number("gamma", o.q.gamma);
+    o.q.epsilon = f.number("epsilon", o.q.epsilon);
+    o.q.gamma_per_second = f.flag("gamma_per_second", o.q.gamma_per_second);
+    o.bins = int(std::max(-1L, std::min(f.whole("bins", o.bins), 1L << 20)));
+    o.replay_seconds = f.number("replay_seconds", o.replay_seconds);
+    o.heading_seconds = f.number("heading_seconds", o.heading_seconds);
+    o.heading_lead_in = f.number("heading_lead_in", o.heading_lead_in);
+    const std::string steering = f.text("steering", "exact");
+    if (steering != "exact" && steering != "bins") throw InputError("steering must be \"exact\" or \"bins\", got '" + steering + "'");
+    o.steering = steering == "exact" ? Steering::ExactAngle : Steering::Bins;
+    o.course_lookahead = f.number("course_lookahead", o.course_lookahead);
+    o.label = f.text("label", o.label);
+    if (const json* g = f.object("params")) {
+        if (g->contains("ratio")) throw InputError("params.ratio: the experiments set the ratio from ratios");
+        o.graph = graph_params_from_json(*g);
+    }
+    f.no_others();
+    check_params(o);
+    return o;
+}
+
 // ---- writers -----------------------------------------------------------------------------------
 
 json graph_params_json(const GraphParams& p) {
@@ -251,6 +334,23 @@ json training_spec_json(const TrainingSpec& t) {
     if (t.env.mode == StateMode::Relative) j["bins"] = t.env.bins;  // paper mode has no bins
     if (!t.env.reward_joint.empty()) j["reward_joint"] = t.env.reward_joint;
     if (t.q.start.fixed()) j["start"] = start_text(t.q.start);  // random starts: as before, same ids
+    return j;
+}
+
+json experiment_options_json(const ExperimentOptions& o) {
+    json modes = json::array(), starts = json::array();
+    for (StateMode m : o.modes) modes.push_back(mode_name(m));
+    for (const StartSpec& st : o.starts) starts.push_back(start_text(st));
+    json graph = graph_params_json(o.graph);
+    graph.erase("ratio");
+    json j = {{"ratios", o.ratios}, {"experiments", o.experiments}, {"modes", modes}, {"starts", starts},
+              {"seeds", o.seeds}, {"seed", o.q.seed}, {"episodes", o.episodes}, {"max_steps", o.q.max_steps},
+              {"gamma", o.q.gamma}, {"gamma_per_second", o.q.gamma_per_second}, {"bins", o.bins},
+              {"replay_seconds", o.replay_seconds}, {"heading_seconds", o.heading_seconds},
+              {"heading_lead_in", o.heading_lead_in}, {"steering", o.steering == Steering::ExactAngle ? "exact" : "bins"},
+              {"course_lookahead", o.course_lookahead}, {"label", o.label}, {"params", graph}};
+    if (o.q.mu >= 0) j["mu"] = o.q.mu;  // else each mode's own default
+    if (o.q.epsilon >= 0) j["epsilon"] = o.q.epsilon;
     return j;
 }
 
@@ -280,9 +380,36 @@ json edge_json(const GraphEdge& e) {
             {"dx", e.dx}, {"dz", e.dz}, {"dyaw", e.dyaw}, {"distance", e.distance}};
 }
 
+namespace {
+
+// Per clip: the frame ranges [first, last] that the graph's original edges play, merged.
+std::vector<std::vector<std::pair<int, int>>> kept_frames(const MotionGraph& g) {
+    std::vector<std::vector<std::pair<int, int>>> kept(g.clips.size());
+    for (const GraphEdge& e : g.edges)
+        if (e.kind == EdgeKind::Original && e.clip_a >= 0 && e.clip_a < int(kept.size()))
+            kept[size_t(e.clip_a)].push_back({e.a_first, e.a_last});
+    for (auto& ranges : kept) {
+        std::sort(ranges.begin(), ranges.end());
+        std::vector<std::pair<int, int>> merged;
+        for (const auto& r : ranges)
+            if (!merged.empty() && r.first <= merged.back().second) merged.back().second = std::max(merged.back().second, r.second);
+            else merged.push_back(r);
+        ranges = merged;
+    }
+    return kept;
+}
+
+}  // namespace
+
 json graph_summary_json(const MotionGraph& g, const GraphBuildReport* report, const GridImage* grid) {
     json clips = json::array(), nodes = json::array(), edges = json::array();
-    for (const Motion& m : g.clips) clips.push_back({{"name", m.name}, {"frames", m.frames()}, {"fps", m.fps}});
+    const auto kept = kept_frames(g);
+    for (size_t c = 0; c < g.clips.size(); ++c) {
+        json ranges = json::array();
+        for (const auto& [first, last] : kept[c]) ranges.push_back({first, last});
+        const Motion& m = g.clips[c];
+        clips.push_back({{"name", m.name}, {"frames", m.frames()}, {"fps", m.fps}, {"kept_frames", ranges}});
+    }
     for (const GraphNode& v : g.nodes) nodes.push_back({{"clip", v.clip}, {"frame", v.frame}});
     int transitions = 0;
     long original_frames = 0;

@@ -7,12 +7,14 @@
 #include "mograph/bvh.hpp"
 #include "mograph/environment.hpp"
 #include "mograph/error.hpp"
+#include "mograph/experiment.hpp"
 #include "mograph/graph_build.hpp"
 #include "mograph/graph_io.hpp"
 #include "mograph/kinematics.hpp"
 #include "mograph/params_json.hpp"
 #include "mograph/training_spec.hpp"
 #include "mograph/policy.hpp"
+#include "mograph/preview.hpp"
 #include "mograph/q_learning.hpp"
 #include "mograph/rollout.hpp"
 #include "mograph/schedule.hpp"
@@ -24,9 +26,11 @@ namespace mograph {
 
 namespace {
 
-// Root on the ground per frame, and which edge each frame plays (from synthesize's trace).
-void fill_replay(Session::Replay& out, const Motion& m, const std::vector<int>& path,
-                 const std::vector<int>& first_frame, const std::vector<double>& target_per_edge) {
+// Root on the ground per frame, and which edge (and schedule segment) each frame plays (from
+// synthesize's trace); the schedule names the segments.
+void fill_replay(Session::Replay& out, const Motion& m, const std::vector<int>& path, const std::vector<int>& first_frame,
+                 const std::vector<double>& target_per_edge, const std::vector<int>& segment_per_edge,
+                 const Schedule& schedule) {
     out.frames = viewer_frames(m);
     const int F = m.frames();
     out.trajectory.assign(size_t(F) * 3, 0.f);
@@ -36,6 +40,7 @@ void fill_replay(Session::Replay& out, const Motion& m, const std::vector<int>& 
     }
     out.edge.assign(size_t(F), path.empty() ? -1 : path.front());
     out.target.assign(size_t(F) * 2, 0.f);
+    out.segment.assign(size_t(F), 0);
     for (size_t i = 0; i < path.size(); ++i) {
         int begin = first_frame[i], end = i + 1 < path.size() ? first_frame[i + 1] : F;
         double tx, tz;
@@ -44,8 +49,49 @@ void fill_replay(Session::Replay& out, const Motion& m, const std::vector<int>& 
             out.edge[size_t(f)] = path[i];
             out.target[size_t(f) * 2] = float(tx);
             out.target[size_t(f) * 2 + 1] = float(tz);
+            out.segment[size_t(f)] = segment_per_edge[i];
         }
     }
+    out.labels.clear();
+    out.angles.clear();
+    for (const auto& seg : schedule.segments) {
+        out.labels.push_back(seg.label);
+        out.angles.push_back(seg.angle);
+    }
+}
+
+// A replay schedule of one direction for `steps` steps (training episodes, steering).
+Schedule one_direction(double angle, int steps) {
+    Schedule s;
+    s.segments.push_back({double(steps), SegmentUnit::Steps, angle, direction_label(angle)});
+    return s;
+}
+
+// A training episode of the server's policy document (pipeline's trace_json): {episode,
+// start_node, target, edges, x, z, yaw, rewards}, checked against the graph.
+EpisodeTrace trace_from_json(const nlohmann::json& j, const std::string& field, const MotionGraph& g) {
+    auto bad = [&](const std::string& what) { return InputError("policy." + field + ": " + what); };
+    if (!j.is_object()) throw bad("must be a JSON object");
+    EpisodeTrace t;
+    try {
+        t.episode = j.at("episode").get<long>();
+        if (t.episode < 0) return t;  // never ran (training stopped before it)
+        t.start_node = j.at("start_node").get<int>();
+        t.target_angle = j.at("target").get<double>();
+        t.edges = j.at("edges").get<std::vector<int>>();
+        t.rewards = j.at("rewards").get<std::vector<double>>();
+        const auto x = j.at("x").get<std::vector<double>>(), z = j.at("z").get<std::vector<double>>(),
+                   yaw = j.at("yaw").get<std::vector<double>>();
+        if (x.size() != t.edges.size() + 1 || z.size() != x.size() || yaw.size() != x.size() || t.rewards.size() != t.edges.size())
+            throw bad("x, z and yaw need one entry more than edges, rewards one per edge");
+        for (size_t i = 0; i < x.size(); ++i) t.poses.push_back({x[i], z[i], yaw[i]});
+    } catch (const nlohmann::json::exception& e) {
+        throw bad(std::string("malformed (") + e.what() + ")");
+    }
+    if (t.start_node < 0 || t.start_node >= g.node_count()) throw bad("start_node is outside the graph");
+    for (int e : t.edges)
+        if (e < 0 || e >= g.edge_count()) throw bad("edge " + std::to_string(e) + " is outside the graph");
+    return t;
 }
 
 // The motion of edge e played after `last` (or first, when last < 0) from transform T: only
@@ -79,6 +125,7 @@ struct Session::Impl {
     std::unique_ptr<Environment> env;
     std::unique_ptr<QLearner> learner;
     std::unique_ptr<Policy> policy;
+    std::unique_ptr<EpisodeTrace> loaded_first, loaded_last;  // a loaded policy document's episodes
     QParams qparams;
     size_t returns_reported = 0;
     std::unique_ptr<Motion> last_rollout;
@@ -93,6 +140,8 @@ struct Session::Impl {
     void drop_learning() {
         learner.reset();
         policy.reset();
+        loaded_first.reset();
+        loaded_last.reset();
         env.reset();
         returns_reported = 0;
     }
@@ -252,9 +301,14 @@ nlohmann::json Session::load_policy(const nlohmann::json& j) {
     if (policy->mode == StateMode::Relative) eo.bins = policy->bins;
     if (stored && j.contains("request")) eo.reward_joint = training_spec_from_json(j["request"]).env.reward_joint;
     auto env = std::make_unique<Environment>(g, eo);
+    std::unique_ptr<EpisodeTrace> first, last;  // read before anything changes
+    if (stored && j.contains("first_episode")) first = std::make_unique<EpisodeTrace>(trace_from_json(j["first_episode"], "first_episode", g));
+    if (stored && j.contains("last_episode")) last = std::make_unique<EpisodeTrace>(trace_from_json(j["last_episode"], "last_episode", g));
     impl_->drop_learning();
     impl_->env = std::move(env);
     impl_->policy = std::move(policy);
+    impl_->loaded_first = std::move(first);
+    impl_->loaded_last = std::move(last);
     const Policy& p = *impl_->policy;
     return {{"q_hash", q_table_hash(p)}, {"mode", mode_name(p.mode)}, {"contexts", p.contexts()},
             {"episodes", p.episodes}, {"schedule", p.schedule}};
@@ -282,7 +336,7 @@ nlohmann::json Session::value_iteration() {
 // ---- replay and steering -----------------------------------------------------------------------
 
 Session::Replay Session::rollout(const std::string& replay_schedule, uint64_t seed) {
-    const MotionGraph& g = impl_->need_graph();
+    impl_->need_graph();
     if (!impl_->policy || !impl_->env) throw InputError("no policy yet: train first (or run value iteration)");
     Schedule replay = parse_replay_schedule(replay_schedule);
     RolloutOptions opt = replay_options(*impl_->env, *impl_->policy);
@@ -293,10 +347,41 @@ Session::Replay Session::rollout(const std::string& replay_schedule, uint64_t se
     Motion m = rollout_motion(*impl_->env, r, opt.start_node, &trace);
     m.name = "rollout";
     Replay out;
-    fill_replay(out, m, r.edges, trace.edge_first_frame, r.target);
+    fill_replay(out, m, r.edges, trace.edge_first_frame, r.target, r.segment, replay);
+    out.metrics = replay_metrics(r, replay, "replay");
     out.mean_reward = mean_reward(r);
     out.steps = r.steps();
     impl_->last_rollout = std::make_unique<Motion>(std::move(m));
+    return out;
+}
+
+Session::Replay Session::training_episode(const std::string& which) {
+    impl_->need_graph();
+    if (which != "first" && which != "last") throw InputError("training episode: ask for 'first' or 'last', not '" + which + "'");
+    const bool first = which == "first";
+    const EpisodeTrace* t = nullptr;
+    if (impl_->learner) t = first ? &impl_->learner->first_episode() : &impl_->learner->last_episode();
+    else t = first ? impl_->loaded_first.get() : impl_->loaded_last.get();
+    if (!t || !impl_->env) throw InputError("no training episodes here: train a policy first");
+    if (t->episode < 0 || t->edges.empty())
+        throw InputError(first ? "training episode 1 has not run yet" : "the last training episode has not run (training was stopped)");
+    RolloutResult r;
+    r.edges = t->edges;
+    r.poses = t->poses;
+    r.rewards = t->rewards;
+    r.segment.assign(r.edges.size(), 0);
+    r.target.assign(r.edges.size(), t->target_angle);
+    for (int e : r.edges) r.duration += impl_->graph->edges[size_t(e)].duration;
+    SynthesisTrace trace;
+    Motion m = rollout_motion(*impl_->env, r, t->start_node, &trace);
+    const Schedule s = one_direction(t->target_angle, r.steps());
+    Replay out;
+    fill_replay(out, m, r.edges, trace.edge_first_frame, r.target, r.segment, s);
+    out.metrics = replay_metrics(r, s, first ? "training episode 1" : "the last training episode");
+    out.metrics["episode"] = t->episode;
+    out.metrics["start_node"] = t->start_node;
+    out.mean_reward = mean_reward(r);
+    out.steps = r.steps();
     return out;
 }
 
@@ -318,7 +403,7 @@ Session::Replay Session::steer_step(double target_angle) {
     I.steer_last_edge = e;
     I.steer_node = g.edges[e].to;
     Replay out;
-    fill_replay(out, part, {e}, {0}, {target_angle});
+    fill_replay(out, part, {e}, {0}, {target_angle}, {0}, one_direction(target_angle, 1));
     out.steps = 1;
     double tx, tz;
     direction_vector(target_angle, tx, tz);
@@ -339,6 +424,79 @@ void Session::steer_reset() {
     impl_->steer_node = 0;
     impl_->steer_last_edge = -1;
     impl_->steer_T = PlanarTransform{};
+}
+
+// ---- looking inside ----------------------------------------------------------------------------
+
+nlohmann::json Session::node_q(int node, const nlohmann::json& context) const {
+    const MotionGraph& g = impl_->need_graph();
+    if (!impl_->policy || !impl_->env) throw InputError("no policy yet: train first (or run value iteration)");
+    if (node < 0 || node >= g.node_count())
+        throw InputError("node " + std::to_string(node) + " is outside the graph (0.." + std::to_string(g.node_count() - 1) + ")");
+    if (!context.is_object() || !context.contains("target_angle") || !context["target_angle"].is_number())
+        throw InputError("node_q needs {target_angle: radians from +x toward +z}");
+    const double target = context["target_angle"].get<double>();
+    const Policy& p = *impl_->policy;
+    const Environment& env = *impl_->env;
+    nlohmann::json out = {{"node", node}, {"clip", g.nodes[node].clip}, {"frame", g.nodes[node].frame},
+                          {"mode", mode_name(p.mode)}, {"target_angle", target}};
+    int ctx = 0, steer = -1;
+    if (p.mode == StateMode::Paper) {  // the schedule direction nearest the target
+        double best = INFINITY;
+        for (size_t k = 0; k < p.directions.size(); ++k) {
+            const double d = std::fabs(angle_difference(p.directions[k], target));
+            if (d < best) { best = d; ctx = int(k); }
+        }
+        out["context_label"] = p.directions.empty() ? std::string("-") : direction_label(p.directions[size_t(ctx)]);
+    } else {
+        const bool given = context.contains("yaw") && context["yaw"].is_number();
+        const double yaw = given ? context["yaw"].get<double>() : env.start_pose(node).yaw;
+        const double rho = relative_angle(target, yaw);
+        ctx = env.bin_of(rho);
+        steer = steer_edge(env, p, node, rho);
+        out["yaw"] = yaw;
+        out["rho"] = rho;
+        out["context_label"] = "bin " + std::to_string(ctx) + " of " + std::to_string(env.bins());
+    }
+    const int greedy = p.greedy_edge(g, node, ctx);
+    out["context"] = ctx;
+    out["greedy"] = greedy;
+    out["steer"] = steer < 0 ? greedy : steer;
+    nlohmann::json edges = nlohmann::json::array();
+    for (int e : g.out[node]) {
+        const GraphEdge& ed = g.edges[e];
+        edges.push_back({{"edge", e}, {"to", ed.to}, {"to_clip", g.nodes[ed.to].clip}, {"to_frame", g.nodes[ed.to].frame},
+                         {"kind", ed.kind == EdgeKind::Original ? "original" : "transition"}, {"frames", ed.frames},
+                         {"distance", ed.distance}, {"q", p.at(ctx, e)}});
+    }
+    out["edges"] = edges;
+    return out;
+}
+
+Session::Preview Session::transition_preview(int clip_a, int frame_a, int clip_b, int frame_b) const {
+    const MotionGraph& g = impl_->need_graph();
+    const TransitionPreview t = mograph::transition_preview(g, clip_a, frame_a, clip_b, frame_b);
+    Preview out;
+    out.window_a = viewer_frames(t.window_a);
+    out.window_b = viewer_frames(t.window_b);
+    if (t.blended.frames() > 0) out.blended = viewer_frames(t.blended);
+    out.info = {{"clip_a", t.clip_a}, {"frame_a", t.frame_a}, {"clip_b", t.clip_b}, {"frame_b", t.frame_b},
+                {"clip_a_name", g.clips[size_t(t.clip_a)].name}, {"clip_b_name", g.clips[size_t(t.clip_b)].name},
+                {"window_frames", t.window}, {"blend_frames", t.blend}, {"distance", t.distance},
+                {"theta", t.align.theta}, {"theta_deg", t.align.theta * (180.0 / det::kPi)}, {"x0", t.align.x0},
+                {"z0", t.align.z0}, {"edge", t.edge}, {"blended_frames", t.blended.frames()}};
+    return out;
+}
+
+nlohmann::json Session::run_experiments(const nlohmann::json& options, const Progress& progress) const {
+    if (impl_->motions.empty()) throw InputError("no motion loaded: load files or the walker first");
+    ExperimentOptions o = experiment_options_from_json(options);
+    if (o.label.empty()) o.label = impl_->motions.front().name;
+    const ExperimentReport rep = run_paper_experiments(impl_->motions, o, progress);
+    nlohmann::json configs = nlohmann::json::array();
+    for (const auto& c : rep.configs) configs.push_back({{"id", c.id}, {"plan", c.plan}});
+    return {{"options", experiment_options_json(o)}, {"summary", rep.summary},
+            {"table", paper_results_markdown({rep.summary})}, {"configs", configs}};
 }
 
 }  // namespace mograph

@@ -59,6 +59,12 @@ std::string replay_schedule_for(const std::string& experiment, double replay_sec
 // ("50:+x,50:+z,50:-x,50:-z" for exp2-2).
 std::string horizon_schedule_for(const std::string& experiment, int steps);
 
+// What a replay did, as every experiment reports it (and the page's runs): {label, schedule,
+// steps, duration, mean_reward, per_direction: [{direction, mean_reward, steps}], segments:
+// [{target, walked_angle_deg, mean_reward, steps, length}], turns_deg, path_length, end_distance,
+// end_distance_over_path}.
+nlohmann::json replay_metrics(const RolloutResult& r, const Schedule& replay, const char* label);
+
 // One seed of one configuration.
 struct ExperimentRun {
     std::string id;                 // "exp2-2_r25_paper" (random starts), "exp2-2_r25_paper_fixed"
@@ -85,6 +91,10 @@ struct ExperimentConfig {
     std::vector<nlohmann::json> runs;   // each seed's metrics
     nlohmann::json metrics;             // "stats": per headline number {mean, lo, hi, sd, n}; "runs"; ...
     std::string svg_first, svg_last, svg_curve, svg_replay, svg_horizon;  // every seed, the first drawn bold
+    // The first seed's bold lines as plan-view data (plan_data.hpp), for the page's small
+    // multiples: {first, last, horizon} (training episode 1, the last one, the horizon replay).
+    // Not written by files().
+    nlohmann::json plan;
 };
 
 struct ExperimentReport {

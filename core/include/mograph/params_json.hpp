@@ -14,7 +14,14 @@
 //                   seed [1], max_steps [50], mu [paper 0.1, relative 1], gamma [0.9],
 //                   epsilon [paper 0.1, relative 0.5], gamma_per_second [false],
 //                   bins [16; relative mode], reward_joint ["" = the root]}
-//                   reserved for the start-state options (not read yet): start, seeds
+//                   start ["random" | "fixed" | "fixed:NODE"]
+//   experiment options (the page's "Run the paper's experiments", `mograph experiment paper`'s
+//                  flags): {ratios [[0.2, 0.25, 0.5]], experiments [["exp1", "exp2-1", "exp2-2"]],
+//                   modes [["paper", "relative"]], starts [["random", "fixed"]], seeds [20],
+//                   seed [1, the first], episodes [10000], max_steps [50], mu, gamma, epsilon,
+//                   gamma_per_second, bins [16], replay_seconds [12], heading_seconds [30],
+//                   heading_lead_in [5], steering ["exact" | "bins"], course_lookahead [3],
+//                   label [""], params [graph params without ratio: the ratios set it]}
 //   summary        graph_summary_json; its "report" is report_json, its "grid" grid_json
 // Old spellings are still read for one release; each use adds a sentence to `deprecated`,
 // which replies carry as "deprecated": [...]: window -> window_seconds, blend -> blend_seconds,
@@ -34,6 +41,7 @@
 
 namespace mograph {
 
+struct ExperimentOptions; // experiment.hpp
 struct GraphBuildReport;  // graph_build.hpp
 struct GridImage;         // grid_image.hpp
 struct TrainingSpec;      // training_spec.hpp
@@ -52,12 +60,16 @@ struct GraphRequest {
 void check_params(const GraphParams& p);
 void check_params(const LoadOptions& o);
 void check_params(const TrainingSpec& t);
+// Every list non-empty, ratios in (0, 1], seeds in [1, 1000], episodes within limits, the learner's
+// and the graph's ranges, and the whole job (configurations x seeds x episodes x steps) bounded.
+void check_params(const ExperimentOptions& o);
 
 // Readers: unknown fields, wrong types and out-of-range values throw InputError naming the field.
 GraphParams graph_params_from_json(const nlohmann::json& params, Deprecations* deprecated = nullptr);
 LoadOptions load_options_from_json(const nlohmann::json& options);
 GraphRequest graph_request_from_json(const nlohmann::json& params, Deprecations* deprecated = nullptr);
 TrainingSpec training_spec_from_json(const nlohmann::json& spec, Deprecations* deprecated = nullptr);
+ExperimentOptions experiment_options_from_json(const nlohmann::json& options);
 
 // Writers: every field, defaults filled in, so equal requests write equal JSON (the server's
 // content ids hash it). Reading what they write gives the same values back.
@@ -65,6 +77,7 @@ nlohmann::json graph_params_json(const GraphParams& p);
 nlohmann::json load_options_json(const LoadOptions& o);
 nlohmann::json graph_request_json(const GraphRequest& r);  // graph params and load options, flat
 nlohmann::json training_spec_json(const TrainingSpec& t);  // schedule as scaled text, no "episodes"
+nlohmann::json experiment_options_json(const ExperimentOptions& o);  // mu / epsilon only when set
 
 // Build report: {clips, frames, window_frames, blend_frames, pairs, local_minima, selected,
 // transitions_skipped, nodes_before, edges_before, transition_edges_before, nodes_after,
@@ -86,8 +99,11 @@ nlohmann::json edge_json(const GraphEdge& e);
 
 // The graph summary, the one shape the session, the server and the page use: {version, params,
 // node_count, edge_count, transition_count, clip_count, frames_in_original_edges, clips: [{name,
-// frames, fps}], nodes: [{clip, frame}], edges: [edge_json...]} and, when given, "report" and
-// "grid". No pose data. (The server adds id, datasets, request and urls.)
+// frames, fps, kept_frames}], nodes: [{clip, frame}], edges: [edge_json...]} and, when given,
+// "report" and "grid". No pose data. kept_frames: the clip's frame ranges [[first, last], ...]
+// (inclusive) that original edges of the graph still play; the rest was cut by the SCC prune
+// (or lies beyond the clip's last node), which the page greys. (The server adds id, datasets,
+// request and urls.)
 nlohmann::json graph_summary_json(const MotionGraph& g, const GraphBuildReport* report = nullptr,
                                   const GridImage* grid = nullptr);
 

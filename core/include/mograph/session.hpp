@@ -58,7 +58,7 @@ public:
 
     // ---- learning --------------------------------------------------------------------------
     // spec: a training spec in the dialect of params_json.hpp ({schedule, episodes, mode, seed,
-    // max_steps, mu, gamma, epsilon, gamma_per_second, bins, reward_joint}). Starts a fresh
+    // max_steps, mu, gamma, epsilon, gamma_per_second, bins, reward_joint, start}). Starts a fresh
     // learner; train_chunk continues it. Returns {episodes (total), schedule, mode, contexts},
     // plus "deprecated": [...] when old names were used.
     nlohmann::json start_training(const nlohmann::json& spec);
@@ -67,7 +67,8 @@ public:
     nlohmann::json train_chunk(int n);
     std::string q_hash() const;  // hex FNV-1a of the Q-table; "" when not trained
     // Use a policy trained elsewhere: the server's GET /api/policies/{id} (its "request" gives
-    // the reward joint), or a bare policy_to_json. It must fit the current graph (graph_shape).
+    // the reward joint, its first_episode / last_episode the training episodes that
+    // training_episode() plays), or a bare policy_to_json. It must fit the current graph (graph_shape).
     // Returns {q_hash, mode, contexts, episodes, schedule}; replays then run on it as on a
     // policy trained here.
     nlohmann::json load_policy(const nlohmann::json& policy);
@@ -83,16 +84,52 @@ public:
         std::vector<float> trajectory;     // frames x 3: root on the ground (y = 0)
         std::vector<int> edge;             // per frame: the graph edge being played
         std::vector<float> target;         // per frame: target direction (x, z), unit
+        std::vector<int> segment;          // per frame: the schedule segment (target) being played
+        std::vector<std::string> labels;   // per segment: its direction ("+x", "30deg")
+        std::vector<double> angles;        // per segment: its direction (radians from +x toward +z)
+        nlohmann::json metrics;            // experiment.hpp's replay_metrics (segments, closure, ...)
         double mean_reward = 0;
         int steps = 0;
     };
     Replay rollout(const std::string& replay_schedule, uint64_t seed = 1);
+    // A training episode as it was played ("first" or "last": the seed's Fig.4-9 pairs), as
+    // motion from where it started, in the Replay shape (metrics of a one-segment schedule, plus
+    // "episode" (0-based) and "start_node"). Throws InputError when there is no trained learner
+    // here nor a loaded policy document with episodes, or the last episode has not run (stopped).
+    Replay training_episode(const std::string& which);
     std::string export_bvh() const;  // the last rollout's motion as BVH text
 
     // Interactive steering (relative-mode policy): start somewhere, then one edge at a time
     // toward a world direction (radians about +Y, 0 = +x, pi/2 = +z).
     Replay steer_step(double target_angle);
     void steer_reset();
+
+    // ---- looking inside ----------------------------------------------------------------------
+    // The current policy's Q-values of every edge leaving `node`, for a target: context
+    // {target_angle (radians from +x toward +z), yaw (relative mode: the character's heading;
+    // default the node's own pose in its clip)}. Paper mode looks up the schedule direction
+    // nearest the target, relative mode the bin of the target in the heading frame. Returns
+    // {node, clip, frame, mode, context, context_label, target_angle, greedy (the table's
+    // choice), steer (relative: steer_edge at the exact angle, else = greedy), edges: [{edge, to,
+    // to_clip, to_frame, kind, frames, distance, q}]}.
+    nlohmann::json node_q(int node, const nlohmann::json& context) const;
+
+    // The distance grid's entry D(clip_a, frame_a, clip_b, frame_b) looked at (preview.hpp): both
+    // windows (b aligned onto a by Eq.1), the blended transition clip (Eq.2-3), and the numbers
+    // {clip_a, frame_a, clip_b, frame_b, clip_a_name, clip_b_name, window_frames, blend_frames,
+    // distance, theta, theta_deg, x0, z0, edge (-1 when not in the graph), blended_frames}.
+    struct Preview {
+        ViewerFrames window_a, window_b, blended;
+        nlohmann::json info;
+    };
+    Preview transition_preview(int clip_a, int frame_a, int clip_b, int frame_b) const;
+
+    // The paper's experiments on the loaded motions: the same core call as `mograph experiment
+    // paper` (run_paper_experiments), options in the dialect of params_json.hpp (label defaults
+    // to the first motion's name). Returns {options (all filled in), summary (summary.json),
+    // table (table.md), configs: [{id, plan}]} with each configuration's plan-view lines
+    // (ExperimentConfig::plan). The graph and the learner here are left as they were.
+    nlohmann::json run_experiments(const nlohmann::json& options, const Progress& progress = {}) const;
 
 private:
     struct Impl;
