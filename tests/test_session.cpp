@@ -145,6 +145,12 @@ TEST(Session, TransitionPreviewShowsTheBuildsTransitions) {
     const Session::Preview far = s.transition_preview(0, 0, 0, 300);
     EXPECT_EQ(far.info["edge"], -1);
     EXPECT_GT(far.info["distance"].get<double>(), 0.0);
+    // A 2 x 2 block holding a transition edge: its entry is the block's smallest (a local minimum).
+    const auto& t = g["edges"][size_t(s.transition_preview(0, 17, 0, 266).info["edge"].get<int>())];
+    const Session::Preview blk = s.transition_preview(0, t["a_first"].get<int>() - 1, 0, t["b_last"].get<int>() - 1, 2);
+    EXPECT_EQ(blk.info["frame_a"], t["a_first"]);
+    EXPECT_EQ(blk.info["frame_b"], t["b_last"]);
+    EXPECT_THROW(s.transition_preview(0, 0, 0, 300, 0), InputError);
     EXPECT_THROW(s.transition_preview(1, 0, 0, 300), InputError);    // no clip 1
     EXPECT_THROW(s.transition_preview(0, 595, 0, 300), InputError);  // a's window leaves the clip
     EXPECT_THROW(s.transition_preview(0, 0, 0, 3), InputError);      // b's window starts before frame 0

@@ -286,7 +286,7 @@ ExperimentOptions experiment_options_from_json(const json& options) {
     if (f.list("starts", [&](const json& v, const std::string& w) { starts.push_back(parse_start(text_of(v, w))); })) o.starts = starts;
     o.seeds = int(std::max(-1L, std::min(f.whole("seeds", o.seeds), 1L << 20)));
     o.q.seed = f.unsigned_whole("seed", o.q.seed);
-    o.episodes = std::max(-1L, std::min(f.whole("episodes", o.episodes), 1L << 40));
+    o.episodes = std::max(-1L, std::min(f.whole("episodes", o.episodes), 1L << 30));
     o.q.max_steps = int(std::max(-1L, std::min(f.whole("max_steps", o.q.max_steps), 1L << 30)));
     o.q.mu = f.number("mu", o.q.mu);
     o.q.gamma = f.number("gamma", o.q.gamma);

@@ -1,6 +1,7 @@
 // Transition preview: see preview.hpp.
 #include "mograph/preview.hpp"
 
+#include <cmath>
 #include <string>
 
 #include "mograph/blend.hpp"
@@ -54,20 +55,34 @@ int transition_edge(const MotionGraph& g, const TransitionPreview& p) {
 
 }  // namespace
 
-TransitionPreview transition_preview(const MotionGraph& g, int clip_a, int frame_a, int clip_b, int frame_b) {
+TransitionPreview transition_preview(const MotionGraph& g, int clip_a, int frame_a, int clip_b, int frame_b, int block) {
     const Motion& a = clip_of(g, clip_a, "clip_a");
     const Motion& b = clip_of(g, clip_b, "clip_b");
+    if (block < 1 || block > 64) throw InputError("transition preview: block must be 1 to 64 entries");
     TransitionPreview p;
     p.clip_a = clip_a;
-    p.frame_a = frame_a;
     p.clip_b = clip_b;
-    p.frame_b = frame_b;
     p.window = g.window_frames();
     p.blend = g.blend_frames();
     check_window(a, frame_a, p.window, true, "clip_a");
     check_window(b, frame_b, p.window, false, "clip_b");
-    // The build's point clouds (every joint and end site, weight 1) and its reference distance.
-    p.distance = window_distance_reference(motion_points(a), frame_a, motion_points(b), frame_b, p.window, &p.align);
+    // The build's point clouds (every joint and end site, weight 1) and its reference distance;
+    // for a block, its smallest entry (ties: the first in row-major order).
+    const PointClouds pa = motion_points(a), pb = motion_points(b);
+    p.distance = INFINITY;
+    for (int i = frame_a; i < frame_a + block && i <= a.frames() - p.window; ++i)
+        for (int j = frame_b; j < frame_b + block && j < b.frames(); ++j) {
+            PlanarTransform t;
+            const double d = window_distance_reference(pa, i, pb, j, p.window, &t);
+            if (d < p.distance) {
+                p.distance = d;
+                p.align = t;
+                p.frame_a = i;
+                p.frame_b = j;
+            }
+        }
+    frame_a = p.frame_a;
+    frame_b = p.frame_b;
     p.window_a = motion_slice(a, frame_a, p.window);
     p.window_b = motion_slice(b, frame_b - p.window + 1, p.window);
     for (int f = 0; f < p.window_b.frames(); ++f) transform_frame(p.window_b, f, p.align);

@@ -473,9 +473,9 @@ nlohmann::json Session::node_q(int node, const nlohmann::json& context) const {
     return out;
 }
 
-Session::Preview Session::transition_preview(int clip_a, int frame_a, int clip_b, int frame_b) const {
+Session::Preview Session::transition_preview(int clip_a, int frame_a, int clip_b, int frame_b, int block) const {
     const MotionGraph& g = impl_->need_graph();
-    const TransitionPreview t = mograph::transition_preview(g, clip_a, frame_a, clip_b, frame_b);
+    const TransitionPreview t = mograph::transition_preview(g, clip_a, frame_a, clip_b, frame_b, block);
     Preview out;
     out.window_a = viewer_frames(t.window_a);
     out.window_b = viewer_frames(t.window_b);

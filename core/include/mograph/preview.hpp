@@ -25,7 +25,10 @@ struct TransitionPreview {
 };
 
 // Throws InputError for a clip outside the graph or a window that leaves its clip (naming both).
-TransitionPreview transition_preview(const MotionGraph& g, int clip_a, int frame_a, int clip_b, int frame_b);
+// block > 1: the entry with the smallest distance among the block x block entries from (frame_a,
+// frame_b) on (one pixel of the grid picture, which shows each block's minimum), clipped to the grid.
+TransitionPreview transition_preview(const MotionGraph& g, int clip_a, int frame_a, int clip_b, int frame_b,
+                                     int block = 1);
 
 // Frames [first, first + count) of m as a motion of their own (same skeleton, fps, units).
 Motion motion_slice(const Motion& m, int first, int count);

@@ -118,11 +118,12 @@ public:
     // windows (b aligned onto a by Eq.1), the blended transition clip (Eq.2-3), and the numbers
     // {clip_a, frame_a, clip_b, frame_b, clip_a_name, clip_b_name, window_frames, blend_frames,
     // distance, theta, theta_deg, x0, z0, edge (-1 when not in the graph), blended_frames}.
+    // block > 1 looks at the smallest entry of that block (a pixel of the grid picture).
     struct Preview {
         ViewerFrames window_a, window_b, blended;
         nlohmann::json info;
     };
-    Preview transition_preview(int clip_a, int frame_a, int clip_b, int frame_b) const;
+    Preview transition_preview(int clip_a, int frame_a, int clip_b, int frame_b, int block = 1) const;
 
     // The paper's experiments on the loaded motions: the same core call as `mograph experiment
     // paper` (run_paper_experiments), options in the dialect of params_json.hpp (label defaults
