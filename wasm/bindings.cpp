@@ -125,6 +125,33 @@ public:
         return guarded([&] { s_.steer_reset(); return val(true); });
     }
     val steerStep(double angle) { return guarded([&] { return replay_val(s_.steer_step(angle)); }); }
+    // "first" | "last": a training episode as motion, in the replay's shape.
+    val trainingEpisode(const std::string& which) { return guarded([&] { return replay_val(s_.training_episode(which)); }); }
+
+    // ---- looking inside ----
+    val nodeQ(int node, const std::string& context) {
+        return guarded([&] { return json_val(s_.node_q(node, parse(context))); });
+    }
+    val transitionPreview(int clip_a, int frame_a, int clip_b, int frame_b, int block) {
+        return guarded([&] {
+            const mograph::Session::Preview p = s_.transition_preview(clip_a, frame_a, clip_b, frame_b, block);
+            val o = val::object();
+            o.set("windowA", frames_val(p.window_a));
+            o.set("windowB", frames_val(p.window_b));
+            o.set("blended", frames_val(p.blended));
+            o.set("info", json_val(p.info));
+            return o;
+        });
+    }
+    // progress: a JS function (stage, fraction) or null, called synchronously during the run.
+    val runExperiments(const std::string& options, val progress) {
+        return guarded([&] {
+            mograph::Progress p;
+            if (progress.typeOf().as<std::string>() == "function")
+                p = [&progress](const std::string& stage, double f) { progress(stage, f); };
+            return json_val(s_.run_experiments(parse(options), p));
+        });
+    }
 
 private:
     static val replay_val(const mograph::Session::Replay& r) {
@@ -133,6 +160,12 @@ private:
         o.set("trajectory", typed_copy("Float32Array", r.trajectory));
         o.set("edge", typed_copy("Int32Array", r.edge));
         o.set("target", typed_copy("Float32Array", r.target));
+        o.set("segment", typed_copy("Int32Array", r.segment));
+        val labels = val::array();
+        for (const auto& l : r.labels) labels.call<void>("push", l);
+        o.set("labels", labels);
+        o.set("angles", typed_copy("Float64Array", r.angles));
+        o.set("metrics", json_val(r.metrics));
         o.set("meanReward", r.mean_reward);
         o.set("steps", r.steps);
         return o;
@@ -177,5 +210,9 @@ EMSCRIPTEN_BINDINGS(mograph) {
         .function("rollout", &JsSession::rollout)
         .function("exportBvh", &JsSession::exportBvh)
         .function("steerReset", &JsSession::steerReset)
-        .function("steerStep", &JsSession::steerStep);
+        .function("steerStep", &JsSession::steerStep)
+        .function("trainingEpisode", &JsSession::trainingEpisode)
+        .function("nodeQ", &JsSession::nodeQ)
+        .function("transitionPreview", &JsSession::transitionPreview)
+        .function("runExperiments", &JsSession::runExperiments);
 }

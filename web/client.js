@@ -4,6 +4,7 @@ export class WorkerClient {
     this.worker = new Worker(url, { type: 'module' });
     this.nextId = 1;
     this.pending = new Map();
+    this.received = 0;  // every message from the worker (results and progress): idle = none
     this.onFatal = () => {};
     this.worker.onmessage = (e) => this.#receive(e.data);
     this.worker.onerror = (e) => this.onFatal(new Error(`worker: ${e.message ?? 'failed to start'}`));
@@ -18,6 +19,7 @@ export class WorkerClient {
   }
 
   #receive(msg) {
+    this.received++;
     if (msg.id === 0 && msg.error) return this.onFatal(new Error(msg.error));
     const p = this.pending.get(msg.id);
     if (!p) return;

@@ -1,12 +1,14 @@
 // The Web Worker that owns the WASM session: every core call runs here, so the page never blocks.
 // Protocol: the page posts {id, cmd, args}; the worker answers {id, ok: result} or {id, error}.
 // Long commands also post {id, progress: {...}} on the way. Commands run one at a time in order;
-// 'cancel' is handled at once and stops a training run between chunks.
+// 'cancel' is handled at once and stops a training run between chunks. 'stats' counts what the
+// worker did (messages, timer wake-ups, milliseconds busy): an idle page makes it do nothing.
 import createMograph from './wasm/mograph.mjs';
 
 let session = null;
 let cancelRequested = false;
 let queue = Promise.resolve();
+const stats = { messages: 0, wakeups: 0, busyMs: 0 };
 
 // A module worker has no importScripts, so emscripten cannot tell it is in a worker: hand it the
 // binary ourselves instead of letting it guess how to fetch.
@@ -38,8 +40,20 @@ function transferables(value, out = []) {
 // from the build's own pass, and a graph loaded from the server costs none).
 const gridPasses = () => self.Module.gridPasses();
 
-const yieldToEvents = () => new Promise((r) => setTimeout(r, 0));
 const now = () => performance.now();
+// Between training chunks: the only timer the worker ever sets, and it counts as a wake-up.
+const yieldToEvents = () => new Promise((r) => setTimeout(() => { stats.wakeups++; r(); }, 0));
+
+// Progress of one long synchronous core call, at most every 100 ms (and its end).
+function throttled(progress, ms = 100) {
+  let last = -Infinity;
+  return (stage, fraction) => {
+    const t = now();
+    if (t - last < ms && fraction < 1) return;
+    last = t;
+    progress({ stage, fraction });
+  };
+}
 
 const commands = {
   async init() {
@@ -95,6 +109,27 @@ const commands = {
   async rollout({ schedule, seed }) {
     return check(session.rollout(schedule, seed ?? 1));
   },
+  // "first" | "last": a training episode as motion (the replay's shape), for the plan view.
+  async trainingEpisode({ which }) {
+    return check(session.trainingEpisode(which));
+  },
+  // Q-values of a node's out-edges for a target (the graph view's hover).
+  async nodeQ({ node, target_angle, yaw }) {
+    return check(session.nodeQ(node, JSON.stringify({ target_angle, ...(yaw === undefined ? {} : { yaw }) })));
+  },
+  // A grid entry looked at: both windows (aligned), the blended clip, and the numbers.
+  async transitionPreview({ clip_a, frame_a, clip_b, frame_b, block }) {
+    return check(session.transitionPreview(clip_a, frame_a, clip_b, frame_b, block ?? 1));
+  },
+  // The paper's experiments (the CLI's run_paper_experiments), progress throttled to 10 a second.
+  async runExperiments({ options }, progress) {
+    const t0 = now();
+    const r = check(session.runExperiments(JSON.stringify(options ?? {}), throttled(progress)));
+    return { ...r, seconds: (now() - t0) / 1000 };
+  },
+  async stats() {
+    return { ...stats };
+  },
   async steerReset() {
     return check(session.steerReset());
   },
@@ -113,6 +148,7 @@ const commands = {
 };
 
 self.onmessage = (event) => {
+  stats.messages++;
   const { id, cmd, args } = event.data;
   if (cmd === 'cancel') {
     cancelRequested = true;
@@ -124,7 +160,9 @@ self.onmessage = (event) => {
       await ready;
       const fn = commands[cmd];
       if (!fn) throw new Error(`unknown command ${cmd}`);
+      const t0 = now();
       const result = await fn(args ?? {}, (p) => self.postMessage({ id, progress: p }));
+      stats.busyMs += now() - t0;
       self.postMessage({ id, ok: result }, transferables(result));
     } catch (e) {
       self.postMessage({ id, error: String(e?.message ?? e) });
