@@ -4,13 +4,18 @@ import { WorkerClient } from './client.js';
 import { View3D } from './panels/view3d.js';
 import { Playback } from './panels/playback.js';
 import { Curve } from './panels/curve.js';
-import { GraphView } from './panels/graph-view.js';
+import { GraphPanel } from './panels/graph-panel.js';
 import { GridView } from './panels/grid-view.js';
 import { RowsEditor, Compass, PRESETS } from './panels/schedule.js';
 import { DataPanel, readParams, sortForLoading } from './panels/data.js';
 import { Messages } from './panels/messages.js';
+import { PlanView, planFromReplay } from './panels/plan-view.js';
+import { TransitionPreviewPanel } from './panels/transition-preview.js';
+import { ComparePanel } from './panels/compare.js';
+import { ExperimentsPanel } from './panels/experiments.js';
 import { ServerApi } from './server-api.js';
 import { BrowserCompute, ServerCompute } from './compute.js';
+import { decodeState, encodeState, scheduleRows } from './url-state.js';
 
 const $ = (id) => document.getElementById(id);
 const status = (window.appStatus = {
@@ -21,6 +26,9 @@ const status = (window.appStatus = {
   gridPasses: 0, browserBuilds: 0,
   // Compute on mograph-server: available once GET /api/health answers; ids and the server's hash.
   server: { available: false, mode: 'browser', graphId: null, summary: null, policyId: null, qHash: null },
+  // The classroom panels: what the plan view shows, the graph panel's state, the last transition
+  // preview, the runs kept for comparison, the experiments, the link, messages from the worker.
+  plan: null, graphView: null, preview: null, compare: {}, experiments: {}, link: null, workerMessages: 0,
 });
 const messages = new Messages($('messages'));
 const setStatus = (text) => { $('status').textContent = text; };
@@ -41,12 +49,13 @@ try {
 }
 const playback = new Playback({ button: $('play-button'), scrub: $('scrub'), speed: $('speed'), counter: $('frame-counter') });
 const curve = new Curve($('curve'));
-const graphView = new GraphView($('graph-canvas'), $('graph-note'));
-const gridView = new GridView($('grid-canvas'), $('grid-note'));
+const plan = new PlanView($('plan-host'), $('plan-note'));
+const gridView = new GridView($('grid-canvas'), $('grid-note'), (entry) => job('preview', () => showPreview(entry)));
 const trainRows = new RowsEditor($('train-rows'), $('train-add'), { amountLabel: 'episodes', defaultAmount: 1000 });
 const replayRows = new RowsEditor($('replay-rows'), $('replay-add'), { amountLabel: 'steps', defaultAmount: 20 });
 trainRows.setRows(PRESETS['exp1']);
 replayRows.setRows([[150, '+x']]);
+const compare = new ComparePanel($('compare-panel'), status.compare);
 
 const worker = new WorkerClient(new URL('./worker.js', import.meta.url));
 worker.onFatal = (e) => { status.error = e.message; reportError(e); setStatus('the WASM module failed'); };
@@ -66,14 +75,27 @@ async function job(name, fn) {
   }
 }
 
-// ---- what the 3D view plays -------------------------------------------------------------------
+// ---- what the 3D view (and the plan view, in step) plays ----------------------------------------
 let clip = null;
 function play(c, label, options = {}) {
   clip = c;
-  status.clip = { label, frames: c.frames, joints: c.joints, fps: c.fps };
+  status.clip = { label, frames: c.frames, joints: c.joints, fps: c.fps, overlay: options.overlay ? options.overlay.frames : 0 };
+  view?.setOverlay(options.overlay ?? null);
   view?.setClip(c);
   playback.setClip(c.frames, c.fps, options);
   $('view-label').textContent = label;
+  const p = options.plan ?? planFromReplay({ frames: c, trajectory: c.trajectory ?? rootPath(c), segment: c.segment,
+    labels: c.labels ?? [], angles: c.angles ?? [] });
+  planOffset = options.planOffset ?? 0;
+  plan.show(p, options.planTitle ?? label);
+  status.plan = { source: options.source ?? 'motion', points: p.x.length, segments: p.labels.length, title: options.planTitle ?? label };
+}
+let planOffset = 0;  // steering: the plan holds the whole trail, the clip one edge of it
+
+function rootPath(c) {
+  const t = new Float32Array(c.frames * 3);
+  for (let f = 0; f < c.frames; f++) { t[f * 3] = c.xyz[f * c.joints * 3]; t[f * 3 + 2] = c.xyz[f * c.joints * 3 + 2]; }
+  return t;
 }
 
 async function showMotion(i) {
@@ -91,9 +113,10 @@ function resetLearning() {
   $('train-note').textContent = '';
 }
 
-async function afterLoad(r) {
+async function afterLoad(r, dataset) {
   status.motions = r.motions;
   status.graph = null;
+  status.dataset = dataset;
   data.showMotions(r.motions);
   resetLearning();
   await showMotion(0);
@@ -109,14 +132,16 @@ const buildProgress = (p, where = '') => {
 const computeOn = () => (status.server.mode === 'server' ? serverCompute : browserCompute);
 const counts = (s) => ({ node_count: s.node_count, edge_count: s.edge_count, transition_count: s.transition_count });
 const noteDeprecated = (list) => { for (const d of list ?? []) messages.info(`deprecated: ${d}`); };
+let summary = null;  // the graph summary (params_json.hpp) of the graph in the worker
 
 async function buildGraph() {
   const compute = computeOn();
   $('build-progress').style.width = '0';
   $('graph-summary').textContent = 'building…';
   setStatus('building the motion graph…');
+  const params = readParams();
   try {
-    const r = await compute.buildGraph(readParams(), buildProgress);
+    const r = await compute.buildGraph(params, buildProgress);
     noteDeprecated(r.deprecated);
     if (compute.where === 'browser') status.browserBuilds++;
     status.server.graphId = r.graphId ?? null;
@@ -124,7 +149,9 @@ async function buildGraph() {
     if (r.motions) {  // a server graph: the worker's motions are now its clips
       status.motions = r.motions;
       data.showMotions(r.motions);
+      status.dataset = `server:${$('server-dataset').value || 'walker'}`;
     }
+    status.graphParams = params;
     await showGraph(r, compute.where);
   } catch (e) {
     status.graph = null;
@@ -137,12 +164,14 @@ async function buildGraph() {
 
 async function showGraph(r, source) {
   const s = r.summary;
+  summary = s;
   status.graph = { ...counts(s), seconds: r.seconds, source };
   status.gridPasses = r.gridPasses;
   $('build-progress').style.width = '100%';
   $('graph-summary').textContent = `${s.node_count} nodes, ${s.edge_count} edges (${s.transition_count} transitions) in ${r.seconds.toFixed(2)} s${r.where}`;
-  graphView.setGraph(s);
-  $('graph-note').textContent = `${s.node_count} nodes and ${s.edge_count} edges in the largest strongly connected component`;
+  graphPanel.setGraph(s);
+  preview.setGraph(s);
+  gridView.setEdges(s.edges);
   try {  // the grid picture is a view: if it fails, the graph still stands
     await gridView.setGrid(r.grid, s.clips.map((c) => c.name));
   } catch (e) {
@@ -156,7 +185,7 @@ const data = new DataPanel({
   dropZone: $('drop-zone'), input: $('file-input'), walkerButton: $('walker-button'), list: $('motion-list'),
   onWalker: () => job('loading', async () => {
     if (status.server.mode === 'server') $('server-dataset').value = 'walker';
-    await afterLoad(await worker.call('loadWalker'));
+    await afterLoad(await worker.call('loadWalker'), 'walker');
   }),
   onFiles: (files) => job('loading', async () => {
     if (status.server.mode === 'server') {  // the server builds only its own datasets
@@ -174,7 +203,7 @@ const data = new DataPanel({
       throw e;  // the old motions and graph stay as they were
     }
     messages.info(`loaded ${r.motions.map((m) => m.name).join(', ')}`);
-    await afterLoad(r);
+    await afterLoad(r, `upload:${sorted.map((f) => f.name).join(',')}`);
   }),
   onSelect: (i) => job('loading', () => showMotion(i)),
 });
@@ -211,10 +240,22 @@ for (const b of document.querySelectorAll('[data-preset]')) b.onclick = () => {
   trainRows.setRows(rows);
   replayRows.setRows(rows.length === 1 ? [[150, rows[0][1]]] : rows.map(([, d]) => [60, d]));
 };
+$('t-start').onchange = () => { $('t-start-node-label').hidden = $('t-start').value !== 'node'; };
+
+function readStart() {
+  const v = $('t-start').value;
+  return v === 'node' ? `fixed:${Math.max(0, Math.floor(Number($('t-start-node').value)))}` : v;
+}
+function setStart(text) {
+  const m = /^fixed:(\d+)$/.exec(text ?? '');
+  $('t-start').value = m ? 'node' : text === 'fixed' ? 'fixed' : 'random';
+  if (m) $('t-start-node').value = m[1];
+  $('t-start-node-label').hidden = !m;
+}
 
 // The training spec in the core's dialect (params_json.hpp), the same for the worker and the server.
 const readSpec = () => ({ schedule: trainRows.text(), mode: $('t-mode').value, seed: Number($('t-seed').value),
-  max_steps: Number($('t-steps').value) });
+  max_steps: Number($('t-steps').value), start: readStart() });
 
 async function train() {
   const compute = computeOn();
@@ -245,7 +286,10 @@ async function train() {
     if (status.training) status.training.running = false;
   }
   showTrained(r);
-  await replay();
+  setPlanSource('replay');
+  const rep = await replay();
+  writeLink(spec);
+  keepRun(spec, r, rep);
 }
 
 // The finished run: the curve (the server's arrives whole), the hash, the note.
@@ -276,19 +320,105 @@ $('vi-button').onclick = () => job('value iteration', async () => {
   const r = await worker.call('valueIteration');
   status.hash = r.q_hash;
   $('train-note').textContent = `value iteration (relative mode): ${r.iterations} sweeps, model mean reward ${r.mean_reward.toFixed(3)} · Q-table ${r.q_hash}`;
+  setPlanSource('replay');
   await replay();
 });
 
-// ---- replay and export ------------------------------------------------------------------------
-async function replay() {
-  const r = await worker.call('rollout', { schedule: replayRows.text(), seed: Number($('t-seed').value) });
-  const c = { ...r.frames, trajectory: r.trajectory, target: r.target, edge: r.edge };
-  const J = c.joints, last = (c.frames - 1) * J * 3;
-  status.replay = { frames: c.frames, steps: r.steps, meanReward: r.meanReward,
-    startX: c.xyz[0], startZ: c.xyz[2], endX: c.xyz[last], endZ: c.xyz[last + 2] };
-  play(c, `replay ${replayRows.text()} · mean reward ${r.meanReward.toFixed(3)}`);
+// Every run since the page opened, for the compare panel.
+function keepRun(spec, r, rep) {
+  const steps = spec.max_steps, ys = curve.y.slice(-100);
+  compare.add({ data: status.dataset ?? 'walker', params: status.graphParams ?? readParams(), spec, episodes: r.done,
+    where: r.where === 'server' ? 'on the server' : 'in the browser', q_hash: r.q_hash, replay: rep.schedule,
+    metrics: rep.metrics, last100: ys.length ? ys.reduce((a, b) => a + b, 0) / ys.length / steps : NaN,
+    plan: rep.plan, nodes: status.graph?.node_count, edges: status.graph?.edge_count });
 }
-$('replay-button').onclick = () => job('replay', replay);
+
+// ---- the link: the whole setup in the URL hash ------------------------------------------------
+function linkState(spec) {
+  return encodeState({ data: status.dataset ?? 'walker', params: status.graphParams ?? readParams(), spec, replay: replayRows.text() });
+}
+function writeLink(spec) {
+  const hash = linkState(spec);
+  history.replaceState(null, '', `#${hash}`);
+  status.link = { hash };
+  $('share-link').value = location.href;
+}
+$('share-button').onclick = async () => {
+  try {
+    writeLink(readSpec());
+    $('share-link').select();
+    await navigator.clipboard?.writeText(location.href).catch(() => {});
+    messages.info('the link is in the box (and on the clipboard when the browser allows it)');
+  } catch (e) {
+    reportError(e);
+  }
+};
+
+// Form fields from a link's state (before anything is built).
+function applyLink(state) {
+  const ids = { fps: 'p-fps', window_seconds: 'p-window', blend_seconds: 'p-blend', ratio: 'p-ratio', threshold: 'p-threshold' };
+  for (const [k, id] of Object.entries(ids)) if (state.params[k] !== undefined) $(id).value = String(state.params[k]);
+  if (state.spec) {
+    trainRows.setRows(scheduleRows(state.spec.schedule));
+    $('t-mode').value = state.spec.mode;
+    $('t-seed').value = String(state.spec.seed);
+    $('t-steps').value = String(state.spec.max_steps);
+    setStart(state.spec.start);
+  }
+  if (state.replay) replayRows.setRows(scheduleRows(state.replay));
+}
+
+// ---- replay, training episodes and export -----------------------------------------------------
+let lastReplay = null;
+function playReplayLike(r, label, source) {
+  const c = { ...r.frames, trajectory: r.trajectory, target: r.target, edge: r.edge, segment: r.segment, labels: r.labels, angles: r.angles };
+  const J = c.joints, last = (c.frames - 1) * J * 3;
+  const p = planFromReplay(r);
+  play(c, label, { plan: p, source });
+  return { frames: c.frames, steps: r.steps, meanReward: r.meanReward, metrics: r.metrics, plan: p,
+    startX: c.xyz[0], startZ: c.xyz[2], endX: c.xyz[last], endZ: c.xyz[last + 2] };
+}
+async function replay() {
+  const schedule = replayRows.text();
+  const r = await worker.call('rollout', { schedule, seed: Number($('t-seed').value) });
+  lastReplay = r;
+  const m = r.metrics;
+  const rep = playReplayLike(r, `replay ${schedule} · mean reward ${r.meanReward.toFixed(3)} · end/path ${m.end_distance_over_path.toFixed(2)}`, 'replay');
+  status.replay = { ...rep, plan: undefined, schedule };
+  $('plan-note').textContent = `the replay: ${m.steps} steps, ${m.path_length.toFixed(1)} m, end/path ${m.end_distance_over_path.toFixed(2)}`;
+  return { ...rep, schedule };
+}
+$('replay-button').onclick = () => job('replay', async () => { setPlanSource('replay'); await replay(); });
+
+function setPlanSource(v) {
+  planSource = v;
+  for (const r of document.querySelectorAll('input[name="plan-source"]')) r.checked = r.value === v;
+}
+let planSource = 'replay';
+for (const radio of document.querySelectorAll('input[name="plan-source"]')) radio.onchange = () => job('plan view', async () => {
+  const which = radio.value;
+  try {
+    await showPlanSource(which);
+    planSource = which;
+  } catch (e) {
+    setPlanSource(planSource);  // what is still shown
+    throw e;
+  }
+});
+async function showPlanSource(which) {
+  if (which === 'replay') {
+    if (lastReplay) playReplayLike(lastReplay, 'the replay', 'replay');
+    else await replay();
+    return;
+  }
+  const r = await worker.call('trainingEpisode', { which });
+  const n = r.metrics.episode + 1;
+  playReplayLike(r, `training episode ${n} toward ${r.labels[0]} · mean reward ${r.meanReward.toFixed(3)}`, which);
+  $('plan-note').textContent = `training episode ${n} (the seed's figure ${which === 'first' ? 'left' : 'right'} of each pair), from node ${r.metrics.start_node}`;
+}
+$('plan-svg').onclick = () => plan.downloadSvg();
+$('plan-png').onclick = () => plan.downloadPng().catch(reportError);
+
 $('export-button').onclick = () => job('export', async () => {
   const text = await worker.call('exportBvh');
   const a = document.createElement('a');
@@ -299,6 +429,51 @@ $('export-button').onclick = () => job('export', async () => {
   messages.info(`exported ${text.split('\n').length} lines of BVH`);
 });
 
+// ---- looking inside: the graph's Q-values, transition previews --------------------------------
+// The target the Q-values are read for: the playing frame's, else the training schedule's first.
+function currentTarget() {
+  const f = playback.frame;
+  if (clip?.target && clip.target.length > 2 * f + 1) return Math.atan2(clip.target[2 * f + 1], clip.target[2 * f]);
+  const d = trainRows.rows()[0]?.[1] ?? '+x';
+  const axes = { '+x': 0, x: 0, '+z': Math.PI / 2, z: Math.PI / 2, '-x': Math.PI, '-z': (3 * Math.PI) / 2 };
+  if (d in axes) return axes[d];
+  const m = /^(-?[\d.]+)(deg|rad)$/.exec(d);
+  return m ? (m[2] === 'deg' ? (Number(m[1]) * Math.PI) / 180 : Number(m[1])) : 0;
+}
+const graphPanel = new GraphPanel({
+  canvas: $('graph-canvas'), note: $('graph-note'), layoutSelect: $('graph-layout'), tip: $('graph-tip'),
+  describe: async (node) => {
+    const out = summary.edges.map((e, i) => ({ ...e, i })).filter((e) => e.from === node);
+    if (!status.hash) return [`${out.length} out-edge(s); train a policy to see their Q-values`,
+      ...out.map((e) => `→ node ${e.to} (${e.kind}${e.kind === 'transition' ? `, D ${e.distance.toFixed(4)}` : `, ${e.frames} frames`})`)];
+    const target = currentTarget();
+    const q = await worker.call('nodeQ', { node, target_angle: target });
+    const deg = Math.round(((target * 180) / Math.PI + 360) % 360);
+    return [`Q for the target ${deg}° (${q.mode} mode: ${q.context_label}):`,
+      ...q.edges.map((e) => `→ node ${e.to} (${e.kind}${e.kind === 'transition' ? `, D ${e.distance.toFixed(4)}` : `, ${e.frames} frames`}): ` +
+        `Q ${e.q.toFixed(3)}${e.edge === q.greedy ? '  ★ greedy' : ''}${q.mode === 'relative' && e.edge === q.steer ? '  ◆ steers' : ''}`)];
+  },
+});
+const preview = new TransitionPreviewPanel({
+  select: $('preview-select'), info: $('preview-info'), worker,
+  play: (main, overlay, label) => play(main, label, { overlay, source: 'preview', planTitle: 'the transition (clip a coordinates)' }),
+});
+preview.onError = reportError;
+async function showPreview(entry) {
+  status.preview = await preview.show(entry);
+}
+$('preview-select').onchange = () => {
+  const o = $('preview-select').selectedOptions[0];
+  if (o?.value) job('preview', () => showPreview(JSON.parse(o.value)));
+};
+
+// ---- the paper's experiments ------------------------------------------------------------------
+const experiments = new ExperimentsPanel($('experiments-panel'), {
+  run: (options, onProgress) => worker.call('runExperiments', { options }, onProgress),
+  status: status.experiments, graphParams: readParams, onError: reportError,
+});
+$('x-run').onclick = () => job('experiments', () => experiments.start());
+
 // ---- interactive steering (relative-mode policy, one edge at a time) -------------------------
 const compass = new Compass($('compass'), (a) => { steerAngle = a; });
 let steerAngle = 0, steerNext = null, steerTrail = [];
@@ -306,11 +481,16 @@ async function steerStep() {
   return worker.call('steer', { angle: steerAngle });
 }
 function playSteer(seg) {
+  const before = steerTrail.length / 3;
   for (let f = 0; f < seg.frames.frames; f++) steerTrail.push(seg.trajectory[f * 3], 0, seg.trajectory[f * 3 + 2]);
-  if (steerTrail.length > 3 * 3000) steerTrail = steerTrail.slice(-3 * 3000);
+  let cut = 0;
+  if (steerTrail.length > 3 * 3000) { cut = steerTrail.length / 3 - 3000; steerTrail = steerTrail.slice(-3 * 3000); }
   const c = { ...seg.frames, trajectory: new Float32Array(steerTrail), target: seg.target, edge: seg.edge };
   const asked = (Math.atan2(seg.target[1], seg.target[0]) * 180) / Math.PI;  // what this edge was chosen for
-  play(c, `steering toward ${Math.round((asked + 360) % 360)}° (+x = 0°, +z = 90°)`, { loop: false });
+  const n = steerTrail.length / 3, x = [], z = [];
+  for (let i = 0; i < n; i++) { x.push(steerTrail[3 * i]); z.push(steerTrail[3 * i + 2]); }
+  play(c, `steering toward ${Math.round((asked + 360) % 360)}° (+x = 0°, +z = 90°)`, { loop: false, source: 'steering',
+    plan: { x, z, segment: new Array(n).fill(0), labels: seg.labels ?? [], angles: seg.angles ?? [] }, planOffset: before - cut });
   steerNext = steerStep();  // fetch the next edge while this one plays
 }
 playback.onEnd = async () => {
@@ -330,8 +510,10 @@ $('steer-toggle').onchange = () => job('steering', async () => {
   playSteer(await steerStep());
   setStatus('steering');
 });
+// Space plays / pauses and the arrow keys steer, unless a control has the focus (it gets its keys).
 window.addEventListener('keydown', (e) => {
-  if (e.target instanceof HTMLInputElement || e.target instanceof HTMLSelectElement) return;
+  const t = e.target;
+  if (t instanceof HTMLElement && t !== document.body && t.closest('input, select, textarea, button, a, summary, [tabindex]')) return;
   if (e.key === ' ') { playback.toggle(); e.preventDefault(); return; }
   const keys = { ArrowUp: 0, w: 0, W: 0, ArrowLeft: 1, a: 1, A: 1, ArrowDown: 2, s: 2, S: 2, ArrowRight: 3, d: 3, D: 3 };
   if (!(e.key in keys) || !view) return;
@@ -361,23 +543,50 @@ function frame(t) {
     view.render();
     status.framesDrawn = view.framesDrawn;
   }
-  if (clip?.edge) graphView.setCurrentEdge(clip.edge[f]);
-  graphView.draw();
+  plan.setFrame(planOffset + f);
+  if (status.plan) status.plan.dot = plan.dotAt;
+  if (clip?.edge) graphPanel.setCurrentEdge(clip.edge[f]);
+  else graphPanel.setCurrentEdge(-1);
+  graphPanel.draw();
+  status.graphView = graphPanel.state();
+  status.workerMessages = worker.received;
   curve.draw();
   requestAnimationFrame(frame);
 }
 requestAnimationFrame(frame);
 
-// ---- start: the built-in walker ---------------------------------------------------------------
+// ---- start: the built-in walker, or what the link says ----------------------------------------
 setStatus('loading the WASM core…');
+let linked = null;
+try {
+  linked = decodeState(location.hash);
+} catch (e) {
+  reportError(e);
+}
 try {
   await worker.call('init');
-  await job('loading', async () => afterLoad(await worker.call('loadWalker')));
+  if (linked) applyLink(linked);
+  if (linked?.data.startsWith('server:')) {  // the server's dataset: build and train there
+    await serverCheck;
+    if (!status.server.available) throw new Error('this link builds on mograph-server, which does not answer here');
+    setComputeMode('server');
+    const id = linked.data.slice('server:'.length);
+    if (![...$('server-dataset').options].some((o) => o.value === id)) throw new Error(`the server has no dataset ${id}`);
+    $('server-dataset').value = id;
+  } else if (linked?.data.startsWith('upload:')) {
+    messages.info(`this link was made with uploaded files (${linked.data.slice(7)}): drop them here, then Train`);
+  }
+  await job('loading', async () => afterLoad(await worker.call('loadWalker'), 'walker'));
   await serverCheck;
+  if (linked?.spec && status.graph && !linked.data.startsWith('upload:')) {
+    status.link = { opened: location.hash.slice(1) };
+    await job('training', train);
+  }
   status.ready = status.webgl > 0;
   setStatus('ready');
 } catch (e) {
   status.error = String(e?.message ?? e);
   reportError(e);
 }
-window.app = { worker, api, browserCompute, serverCompute, view, playback, curve, graphView, gridView, trainRows, replayRows, messages };
+window.app = { worker, api, browserCompute, serverCompute, view, playback, curve, graphPanel, gridView, plan, preview, compare,
+  experiments, trainRows, replayRows, messages };

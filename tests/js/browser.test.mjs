@@ -203,6 +203,7 @@ test('hovering the distance grid names a frame pair and its distance', async () 
   await idle();
   const s = await status();
   assert.equal(s.gridPasses, s.browserBuilds, `${s.gridPasses} grid passes for ${s.browserBuilds} builds`);
+  await page.locator('#grid-canvas').scrollIntoViewIfNeeded();
   const box = await page.locator('#grid-canvas').boundingBox();
   await page.mouse.move(box.x + box.width * 0.3, box.y + box.height * 0.6);
   const tip = page.locator('.tooltip');

@@ -29,9 +29,13 @@ export class DataPanel {
     this.list.replaceChildren();
     motions.forEach((m, i) => {
       const li = document.createElement('li');
-      li.textContent = `${m.name} · ${m.format} · ${m.frames} frames @ ${Number(m.fps).toFixed(0)} fps · ${m.joints} joints`;
-      li.title = 'click to view this clip';
-      li.onclick = () => this.onSelect?.(i);
+      const b = document.createElement('button');  // a button: reachable and pressable by keyboard
+      b.type = 'button';
+      b.className = 'link';
+      b.textContent = `${m.name} · ${m.format} · ${m.frames} frames @ ${Number(m.fps).toFixed(0)} fps · ${m.joints} joints`;
+      b.title = 'view this clip';
+      b.onclick = () => this.onSelect?.(i);
+      li.append(b);
       this.list.append(li);
     });
   }

@@ -1,70 +1,84 @@
-// Graph view: the motion graph's nodes and edges laid out by d3-force on a canvas. Nodes are
-// coloured by source clip; nodes outside the kept strongly connected component (if the build
-// reports them) are grey; the edge being played is highlighted.
+// Force layout of the motion graph (d3-force), the other option of the graph panel: nodes
+// coloured by source clip, original edges solid, transitions red and dashed (shape as well as
+// colour), the playing edge highlighted. Same interface as LaneGraph: setGraph, layout, nodeAt,
+// draw; onTick is called while the simulation moves.
 import { forceSimulation, forceLink, forceManyBody, forceCenter, forceCollide } from 'd3-force';
+import { CLIP_COLOURS } from './lane-graph.js';
 
-const PALETTE = ['#2563eb', '#e8590c', '#0e9f6e', '#9333ea', '#dc2626', '#0891b2', '#ca8a04', '#db2777', '#4b5563', '#65a30d'];
-
-export class GraphView {
-  constructor(canvas, note) {
-    this.canvas = canvas;
-    this.note = note;
-    this.g = canvas.getContext('2d');
+export class ForceGraph {
+  constructor() {
     this.nodes = [];
     this.links = [];
-    this.current = -1;
     this.sim = null;
+    this.pos = [];
+    this.onTick = null;
   }
 
-  // summary: the core's graph summary (params_json.hpp): nodes [{clip, frame}] and edges
-  // [{from, to, kind, ...}], node ids being their indices.
+  // summary: the core's graph summary (params_json.hpp), node ids being their indices.
   setGraph(summary) {
     this.sim?.stop();
     this.nodes = summary.nodes.map((n, id) => ({ ...n, id }));
     this.links = summary.edges.map((e, id) => ({ ...e, id, source: e.from, target: e.to }));
-    const w = this.canvas.width, h = this.canvas.height;
     this.sim = forceSimulation(this.nodes)
       .force('link', forceLink(this.links).id((n) => n.id).distance((l) => (l.kind === 'original' ? 14 : 24)).strength(0.4))
       .force('charge', forceManyBody().strength(-18).distanceMax(140))
-      .force('center', forceCenter(w / 2, h / 2))
+      .force('center', forceCenter(0, 0))
       .force('collide', forceCollide(4))
       .alphaDecay(0.03)
-      .on('tick', () => { this.dirty = true; });
-    this.dirty = true;
+      .on('tick', () => this.onTick?.());
   }
 
-  setCurrentEdge(e) {
-    if (e !== this.current) { this.current = e; this.dirty = true; }
-  }
+  stop() { this.sim?.stop(); }
+  start() { this.sim?.alpha(0.3).restart(); }
 
-  draw() {
-    if (!this.dirty || !this.nodes.length) return;
-    this.dirty = false;
-    const { g, canvas } = this;
-    g.clearRect(0, 0, canvas.width, canvas.height);
-    // Fit the layout into the canvas.
+  // Fit the simulated positions into w x h.
+  layout(w, h) {
     let x0 = Infinity, x1 = -Infinity, y0 = Infinity, y1 = -Infinity;
     for (const n of this.nodes) { x0 = Math.min(x0, n.x); x1 = Math.max(x1, n.x); y0 = Math.min(y0, n.y); y1 = Math.max(y1, n.y); }
-    const pad = 10, s = Math.min((canvas.width - 2 * pad) / Math.max(1, x1 - x0), (canvas.height - 2 * pad) / Math.max(1, y1 - y0), 3);
-    const ox = (canvas.width - s * (x1 - x0)) / 2, oy = (canvas.height - s * (y1 - y0)) / 2;
-    const X = (n) => ox + (n.x - x0) * s, Y = (n) => oy + (n.y - y0) * s;
+    const pad = 10, s = Math.min((w - 2 * pad) / Math.max(1, x1 - x0), (h - 2 * pad) / Math.max(1, y1 - y0), 3);
+    const ox = (w - s * (x1 - x0)) / 2, oy = (h - s * (y1 - y0)) / 2;
+    this.pos = this.nodes.map((n) => ({ x: ox + (n.x - x0) * s, y: oy + (n.y - y0) * s }));
+  }
+
+  nodeAt(x, y, radius = 7) {
+    let best = -1, bd = radius * radius;
+    this.pos.forEach((p, i) => {
+      const d = (p.x - x) ** 2 + (p.y - y) ** 2;
+      if (d < bd) { bd = d; best = i; }
+    });
+    return best;
+  }
+
+  draw(g, { current = -1, hover = -1, focus = -1 } = {}) {
+    const P = this.pos;
     g.lineWidth = 1;
     for (const l of this.links) {
-      g.strokeStyle = l.kind === 'original' ? 'rgba(31,41,51,0.35)' : 'rgba(220,38,38,0.35)';
-      g.beginPath(); g.moveTo(X(l.source), Y(l.source)); g.lineTo(X(l.target), Y(l.target)); g.stroke();
+      const a = P[l.source.id], b = P[l.target.id];
+      g.strokeStyle = l.kind === 'original' ? 'rgba(31,41,51,0.45)' : 'rgba(190,24,24,0.45)';
+      g.setLineDash(l.kind === 'original' ? [] : [3, 2]);
+      g.beginPath(); g.moveTo(a.x, a.y); g.lineTo(b.x, b.y); g.stroke();
     }
-    const cur = this.links[this.current];
+    g.setLineDash([]);
+    const cur = this.links[current];
     if (cur) {
+      const a = P[cur.source.id], b = P[cur.target.id];
+      g.strokeStyle = '#1f2933'; g.lineWidth = 7;
+      g.beginPath(); g.moveTo(a.x, a.y); g.lineTo(b.x, b.y); g.stroke();
       g.strokeStyle = '#facc15'; g.lineWidth = 4;
-      g.beginPath(); g.moveTo(X(cur.source), Y(cur.source)); g.lineTo(X(cur.target), Y(cur.target)); g.stroke();
+      g.beginPath(); g.moveTo(a.x, a.y); g.lineTo(b.x, b.y); g.stroke();
     }
-    for (const n of this.nodes) {
-      g.fillStyle = n.scc === false ? '#c4c9d0' : PALETTE[n.clip % PALETTE.length];
-      g.beginPath(); g.arc(X(n), Y(n), 2.6, 0, 2 * Math.PI); g.fill();
-    }
+    this.nodes.forEach((n, i) => {
+      g.fillStyle = CLIP_COLOURS[n.clip % CLIP_COLOURS.length];
+      g.beginPath(); g.arc(P[i].x, P[i].y, 2.6, 0, 2 * Math.PI); g.fill();
+      if (i === hover || i === focus) {
+        g.strokeStyle = '#111827'; g.lineWidth = 2;
+        g.beginPath(); g.arc(P[i].x, P[i].y, 6, 0, 2 * Math.PI); g.stroke();
+      }
+    });
     if (cur) {
-      g.fillStyle = '#111827';
-      g.beginPath(); g.arc(X(cur.target), Y(cur.target), 4, 0, 2 * Math.PI); g.fill();
+      g.fillStyle = '#facc15'; g.strokeStyle = '#1f2933'; g.lineWidth = 2;
+      const b = P[cur.target.id];
+      g.beginPath(); g.arc(b.x, b.y, 5, 0, 2 * Math.PI); g.fill(); g.stroke();
     }
   }
 }

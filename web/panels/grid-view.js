@@ -1,19 +1,65 @@
 // Distance-grid view (the seed's Fig.1): the picture the graph build painted from its own grid
 // pass (grey distances, local minima green, selected transitions red); hovering shows the frame
-// pair and its distance. The same picture comes from the worker (browser mode) or from
-// mograph-server's grid.png and grid.f32 (server mode).
+// pair and its distance, clicking a red point (a selected transition) previews it (onPick). Marks
+// differ by shape as well as colour: minima are rings, transitions crosses. The same picture
+// comes from the worker (browser mode) or from mograph-server's grid.png and grid.f32 (server mode).
+export const MARK_SHAPES = { 1: 'ring', 2: 'cross' };
+
 export class GridView {
-  constructor(canvas, note) {
+  constructor(canvas, note, onPick = null) {
     this.canvas = canvas;
     this.note = note;
+    this.onPick = onPick;
     this.g = canvas.getContext('2d');
     this.grid = null;
+    this.edges = [];
     this.tip = document.createElement('div');
     this.tip.className = 'tooltip';
     this.tip.hidden = true;
     document.body.append(this.tip);
     canvas.addEventListener('mousemove', (e) => this.#hover(e));
     canvas.addEventListener('mouseleave', () => { this.tip.hidden = true; });
+    canvas.addEventListener('click', (e) => {
+      const hit = this.#pixelOf(e);
+      const entry = hit && this.pick(hit.px, hit.py);
+      if (entry) this.onPick?.(entry);
+    });
+  }
+
+  // The graph's transition edges (summary.edges), to name the exact entry of a clicked pixel.
+  setEdges(edges) { this.edges = edges.filter((e) => e.kind === 'transition'); }
+
+  // Grid pixel of a transition edge (rows: a's window start, columns: b's window end).
+  pixelOfEdge(e) {
+    const gr = this.grid;
+    return { px: Math.floor((gr.offset[e.clip_b] + e.b_last - (gr.window_frames - 1)) / gr.block),
+             py: Math.floor((gr.offset[e.clip_a] + e.a_first) / gr.block) };
+  }
+
+  // The red mark nearest (px, py) within `radius` pixels, as the entry to preview: the graph's
+  // transition at that pixel when there is one, else the pixel's block (its smallest entry: a
+  // selected transition the SCC prune cut).
+  pick(px, py, radius = 4) {
+    const gr = this.grid;
+    if (!gr) return null;
+    let best = null, bd = Infinity;
+    for (let y = Math.max(0, py - radius); y <= Math.min(gr.height - 1, py + radius); y++)
+      for (let x = Math.max(0, px - radius); x <= Math.min(gr.width - 1, px + radius); x++) {
+        const d = (x - px) ** 2 + (y - py) ** 2;
+        if (this.marks[y * gr.width + x] === 2 && d < bd) { bd = d; best = { px: x, py: y }; }
+      }
+    if (!best) return null;
+    const edge = this.edges.find((e) => { const p = this.pixelOfEdge(e); return p.px === best.px && p.py === best.py; });
+    if (edge) return { clip_a: edge.clip_a, frame_a: edge.a_first, clip_b: edge.clip_b, frame_b: edge.b_last, block: 1, ...best };
+    const row = this.#split(best.py * gr.block), col = this.#split(best.px * gr.block);
+    return { clip_a: row.clip, frame_a: row.frame, clip_b: col.clip, frame_b: col.frame + gr.window_frames - 1, block: gr.block, ...best };
+  }
+
+  #pixelOf(e) {
+    if (!this.grid) return null;
+    const r = this.canvas.getBoundingClientRect();
+    return { px: Math.floor(((e.clientX - r.left) / r.width) * this.grid.width),
+             py: Math.floor(((e.clientY - r.top) / r.height) * this.grid.height) };
   }
 
   // grid: the core's grid_json fields {width, height, block, window_frames, grey_scale,
@@ -28,7 +74,8 @@ export class GridView {
     this.g.imageSmoothingEnabled = false;
     this.g.drawImage(bmp, 0, 0);
     // Marks are the only coloured pixels (grey has r = g = b; green is (0, 200, 0), red
-    // (230, 0, 0)). They are single pixels of a large grid: ring them so they can be seen.
+    // (230, 0, 0)). They are single pixels of a large grid: draw a shape around each so they can
+    // be seen, and told apart without colour: a ring for a local minimum, a cross for a transition.
     const d = this.g.getImageData(0, 0, bmp.width, bmp.height).data;
     this.marks = new Uint8Array(bmp.width * bmp.height);
     for (let p = 0; p < this.marks.length; p++) {
@@ -36,15 +83,22 @@ export class GridView {
       if (Math.abs(r - g) > 100) this.marks[p] = r > g ? 2 : 1;  // red: selected, green: local minimum
     }
     this.g.lineWidth = 1;
-    for (let p = 0; p < this.marks.length; p++) {
-      if (!this.marks[p]) continue;
-      const red = this.marks[p] === 2;
-      this.g.strokeStyle = red ? 'rgba(230,0,0,0.9)' : 'rgba(0,170,0,0.8)';
-      this.g.beginPath();
-      this.g.arc((p % bmp.width) + 0.5, Math.floor(p / bmp.width) + 0.5, red ? 2.5 : 1.8, 0, 2 * Math.PI);
-      this.g.stroke();
-    }
-    this.note.textContent = `${grid.local_minima} local minima (green), ${grid.selected} selected (red); ` +
+    for (let pass = 1; pass <= 2; pass++)  // crosses on top
+      for (let p = 0; p < this.marks.length; p++) {
+        if (this.marks[p] !== pass) continue;
+        const x = (p % bmp.width) + 0.5, y = Math.floor(p / bmp.width) + 0.5;
+        this.g.beginPath();
+        if (pass === 2) {
+          this.g.strokeStyle = 'rgba(210,0,0,0.95)';
+          this.g.moveTo(x - 3, y - 3); this.g.lineTo(x + 3, y + 3);
+          this.g.moveTo(x + 3, y - 3); this.g.lineTo(x - 3, y + 3);
+        } else {
+          this.g.strokeStyle = 'rgba(0,150,0,0.85)';
+          this.g.arc(x, y, 2, 0, 2 * Math.PI);
+        }
+        this.g.stroke();
+      }
+    this.note.textContent = `${grid.local_minima} local minima (green rings), ${grid.selected} selected transitions (red crosses: click one to preview it); ` +
       `window ${grid.window_frames} frames${grid.block > 1 ? `, ${grid.block}×${grid.block} entries per pixel` : ''}`;
   }
 
@@ -70,13 +124,11 @@ export class GridView {
 
   #hover(e) {
     if (!this.grid) return;
-    const r = this.canvas.getBoundingClientRect();
-    const px = Math.floor(((e.clientX - r.left) / r.width) * this.grid.width);
-    const py = Math.floor(((e.clientY - r.top) / r.height) * this.grid.height);
+    const { px, py } = this.#pixelOf(e);
     const hit = this.lookup(px, py);
     if (!hit) { this.tip.hidden = true; return; }
     const name = (c) => (this.clipNames.length > 1 ? `${c.clip} ` : '') + `frame ${c.frame}`;
-    const what = ['', ' (local minimum)', ' (selected transition)'][hit.mark];
+    const what = ['', ' (local minimum)', ' (selected transition: click to preview)'][hit.mark];
     this.tip.textContent = `${name(hit.row)} → ${name(hit.col)} · ${hit.block > 1 ? 'min ' : ''}D = ` +
       `${Number.isFinite(hit.d) ? hit.d.toFixed(3) : '—'}${what}`;
     this.tip.style.left = `${e.clientX + 12}px`;

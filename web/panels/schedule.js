@@ -76,11 +76,20 @@ export class Compass {
     canvas.addEventListener('pointerdown', (e) => { dragging = true; canvas.setPointerCapture(e.pointerId); set(e); });
     canvas.addEventListener('pointermove', (e) => dragging && set(e));
     canvas.addEventListener('pointerup', () => { dragging = false; });
+    // Keyboard: left turns counter-clockwise (toward +z from +x), right clockwise, 15 degrees a press.
+    canvas.addEventListener('keydown', (e) => {
+      const turn = { ArrowLeft: 1, ArrowUp: 1, ArrowRight: -1, ArrowDown: -1 }[e.key];
+      if (!turn) return;
+      this.set(this.angle + (turn * Math.PI) / 12);
+      e.preventDefault();
+      e.stopPropagation();
+    });
     this.draw();
   }
 
   set(angle) {
     this.angle = ((angle % (2 * Math.PI)) + 2 * Math.PI) % (2 * Math.PI);
+    this.canvas.setAttribute('aria-valuenow', String(Math.round((this.angle * 180) / Math.PI) % 360));
     this.draw();
     this.onAngle?.(this.angle);
   }

@@ -1,7 +1,10 @@
 // 3D view: the skeleton (bones + joints) or markers on a checker floor, the root trajectory as a
 // line, an arrow for the target direction, OrbitControls and an optional follow camera.
+// Public surface: setClip(clip), showFrame(f), setOverlay(clip | null), setFollow(on),
+// setTrail(on), render(), camera, arrow, framesDrawn, webglVersion.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/OrbitControls.js';
+import { SkeletonOverlay } from './skeleton-overlay.js';
 
 function checkerTexture() {
   const n = 8, px = 16;
@@ -60,6 +63,7 @@ export class View3D {
     this.arrow.visible = false;
     this.scene.add(this.arrow);
 
+    this.overlay = new SkeletonOverlay(this.scene);
     this.clip = null;
     this.lastRoot = null;
     this.resize();
@@ -149,6 +153,7 @@ export class View3D {
     }
     this.joints.instanceMatrix.needsUpdate = true;
     this.joints.computeBoundingSphere();
+    this.overlay.show(f);
 
     const root = new THREE.Vector3(p[base], p[base + 1], p[base + 2]);
     if (c.target) {
@@ -170,6 +175,10 @@ export class View3D {
     }
     this.lastRoot = root;
   }
+
+  // A second skeleton over the first for the same frame index (hidden past its last frame);
+  // setClip() keeps it, null removes it.
+  setOverlay(clip) { this.overlay.set(clip); if (this.clip) this.showFrame(this.frame ?? 0); }
 
   setFollow(on) { this.follow = on; this.lastRoot = null; if (this.clip) this.showFrame(this.frame ?? 0); }
   setTrail(on) { this.trail.visible = on; }
