@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "experiment_internal.hpp"
+#include "mograph/detmath.hpp"
 #include "mograph/error.hpp"
 #include "mograph/schedule.hpp"
 #include "mograph/svg_plot.hpp"
@@ -48,7 +49,7 @@ double mean_of(const std::vector<double>& v, size_t from, size_t to) {
 
 double closure_of(const RolloutResult& r) {
     const double len = path_length(r);
-    const double end = r.poses.empty() ? 0 : std::hypot(r.poses.back().x - r.poses.front().x, r.poses.back().z - r.poses.front().z);
+    const double end = r.poses.empty() ? 0 : det::hypot(r.poses.back().x - r.poses.front().x, r.poses.back().z - r.poses.front().z);
     return len > 0 ? end / len : 0.0;
 }
 

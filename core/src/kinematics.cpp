@@ -186,7 +186,7 @@ double distance_travelled(const Motion& m) {
     double d = 0;
     for (int f = 1; f < m.frames(); ++f) {
         Vec3 s = m.root_position[f] - m.root_position[f - 1];
-        d += std::hypot(s.x(), s.z());
+        d += det::hypot(s.x(), s.z());
     }
     return d;
 }
@@ -198,7 +198,7 @@ double distance_travelled(const MarkerMotion& m) {
         Vec3 c = Vec3::Zero();
         for (int k = 0; k < m.markers(); ++k) c += m.at(f, k);
         if (m.markers()) c /= m.markers();
-        if (f > 0) d += std::hypot(c.x() - prev.x(), c.z() - prev.z());
+        if (f > 0) d += det::hypot(c.x() - prev.x(), c.z() - prev.z());
         prev = c;
     }
     return d;

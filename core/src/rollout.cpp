@@ -148,7 +148,7 @@ std::vector<SegmentStats> segment_stats(const RolloutResult& r, const Schedule& 
         last[s] = i;
         out[s].steps++;
         out[s].mean_reward += r.rewards[i];
-        out[s].length += std::hypot(r.poses[i + 1].x - r.poses[i].x, r.poses[i + 1].z - r.poses[i].z);
+        out[s].length += det::hypot(r.poses[i + 1].x - r.poses[i].x, r.poses[i + 1].z - r.poses[i].z);
     }
     for (size_t s = 0; s < out.size(); ++s) {
         if (out[s].steps == 0) continue;
@@ -162,7 +162,7 @@ std::vector<SegmentStats> segment_stats(const RolloutResult& r, const Schedule& 
 
 double path_length(const RolloutResult& r) {
     double l = 0;
-    for (size_t i = 1; i < r.poses.size(); ++i) l += std::hypot(r.poses[i].x - r.poses[i - 1].x, r.poses[i].z - r.poses[i - 1].z);
+    for (size_t i = 1; i < r.poses.size(); ++i) l += det::hypot(r.poses[i].x - r.poses[i - 1].x, r.poses[i].z - r.poses[i - 1].z);
     return l;
 }
 

@@ -1,4 +1,4 @@
-// Deterministic sin, cos, atan2, acos, exp, log, pow.
+// Deterministic sin, cos, atan2, acos, exp, log, pow, hypot.
 //
 // Why: glibc (native) and musl (emscripten) implement libm differently, so std::sin can differ in
 // the last bit between the CLI and the browser, and "same seed, same result, bit for bit" would
@@ -188,5 +188,9 @@ inline double wrap_pi(double a) {
     if (a > kPi) a -= two_pi;
     return a;
 }
+
+// Planar length: std::hypot is not correctly rounded and glibc's and musl's differ in the last bit.
+// sqrt(x*x + y*y) is exact IEEE arithmetic (no overflow concern for lengths in metres).
+inline double hypot(double x, double y) { return std::sqrt(x * x + y * y); }
 
 }  // namespace mograph::det
