@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "experiment_internal.hpp"
+#include "mograph/detmath.hpp"
 #include "mograph/error.hpp"
 #include "mograph/schedule.hpp"
 #include "mograph/svg_plot.hpp"
@@ -48,9 +49,11 @@ double mean_of(const std::vector<double>& v, size_t from, size_t to) {
 
 double closure_of(const RolloutResult& r) {
     const double len = path_length(r);
-    const double end = r.poses.empty() ? 0 : std::hypot(r.poses.back().x - r.poses.front().x, r.poses.back().z - r.poses.front().z);
+    const double end = r.poses.empty() ? 0 : det::hypot(r.poses.back().x - r.poses.front().x, r.poses.back().z - r.poses.front().z);
     return len > 0 ? end / len : 0.0;
 }
+
+}  // namespace
 
 nlohmann::json replay_metrics(const RolloutResult& r, const Schedule& replay, const char* label) {
     nlohmann::json j;
@@ -87,6 +90,8 @@ nlohmann::json replay_metrics(const RolloutResult& r, const Schedule& replay, co
     j["end_distance_over_path"] = closure_of(r);
     return j;
 }
+
+namespace {
 
 nlohmann::json training_metrics(const QLearner& learner, const ConfigSetup& c, const QParams& qp, double seconds) {
     const auto& ret = learner.returns();

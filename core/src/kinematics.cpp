@@ -293,7 +293,7 @@ double distance_travelled(const Motion& m) {
     Vec3 prev = m.frames() ? ground_position(m, 0) : Vec3::Zero();
     for (int f = 1; f < m.frames(); ++f) {
         const Vec3 p = ground_position(m, f);
-        d += std::hypot(p.x() - prev.x(), p.z() - prev.z());
+        d += det::hypot(p.x() - prev.x(), p.z() - prev.z());
         prev = p;
     }
     return d;
@@ -306,7 +306,7 @@ double distance_travelled(const MarkerMotion& m) {
         Vec3 c = Vec3::Zero();
         for (int k = 0; k < m.markers(); ++k) c += m.at(f, k);
         if (m.markers()) c /= m.markers();
-        if (f > 0) d += std::hypot(c.x() - prev.x(), c.z() - prev.z());
+        if (f > 0) d += det::hypot(c.x() - prev.x(), c.z() - prev.z());
         prev = c;
     }
     return d;
