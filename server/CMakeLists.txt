@@ -3,7 +3,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 add_library(mograph_server_lib STATIC
-  app.cpp datasets.cpp jobs.cpp pipeline.cpp static_files.cpp store.cpp)
+  access.cpp app.cpp client_limits.cpp connections.cpp datasets.cpp jobs.cpp pipeline.cpp quota.cpp
+  request_frame.cpp static_files.cpp store.cpp)
 target_include_directories(mograph_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mograph_server_lib PUBLIC mograph_core PkgConfig::HTTPLIB
                       nlohmann_json::nlohmann_json Threads::Threads)

@@ -5,6 +5,8 @@
 
 #include <cstdio>
 
+#include "connections.hpp"
+#include "http_error.hpp"
 #include "mograph/error.hpp"
 #include "mograph/grid_image.hpp"
 #include "mograph/hash.hpp"
@@ -31,6 +33,11 @@ static void send_error(httplib::Response& res, int status, const std::string& me
     send_json(res, status, {{"error", message}});
 }
 
+static void send_error(httplib::Response& res, const HttpError& e) {
+    for (const auto& [name, value] : e.headers) res.set_header(name, value);
+    send_error(res, e.status, e.what());
+}
+
 static const char* status_sentence(int status) {
     switch (status) {
         case 400: return "bad request";
@@ -41,6 +48,7 @@ static const char* status_sentence(int status) {
         case 416: return "range not satisfiable";
         case 422: return "unprocessable data";
         case 503: return "busy, retry later";
+        case 507: return "insufficient storage";
         default: return status >= 500 ? "internal server error" : "error";
     }
 }
@@ -56,6 +64,8 @@ static httplib::Server::Handler guarded(F f) {
     return [f](const httplib::Request& req, httplib::Response& res) {
         try {
             f(req, res);
+        } catch (const HttpError& e) {
+            send_error(res, e);
         } catch (const NotFound& e) {
             send_error(res, 404, e.what());
         } catch (const TooLarge& e) {
@@ -81,24 +91,70 @@ static json parse_body(const httplib::Request& req, uint64_t limit) {
     return j;
 }
 
+static AccessOptions access_options(const ServerOptions& o) {
+    AccessOptions a;
+    a.write_token = o.write_token;
+    a.read_only = o.read_only;
+    a.allow_origins = o.allow_origins;
+    a.listen_host = o.host;
+    return a;
+}
+
 App::App(ServerOptions options)
     : opt_(std::move(options)),
-      store_(opt_.store_dir),
-      datasets_(opt_.data_dir, store_),
+      access_(access_options(opt_)),
+      limits_({opt_.client_rps, opt_.client_burst, opt_.client_jobs}),
+      store_(opt_.store_dir, opt_.read_only),
+      quota_(store_, {opt_.store_max_bytes, opt_.uploads_max},
+             [this](const std::string& kind, const std::string& id) { forget_artifact(kind, id); }),
+      datasets_(opt_.data_dir, store_, &quota_),
       started_(std::chrono::steady_clock::now()),
       jobs_(opt_.workers, opt_.max_queued_jobs) {
     // A graph is visible only with its summary (written last); parts of a build that was killed
-    // before the summary are removed, so a rebuild starts clean.
+    // before the summary are removed, so a rebuild starts clean. (A read-only server leaves
+    // them: they stay invisible.)
     std::set<std::string> committed;
     for (const auto& name : store_.list("graphs"))
         if (name.size() == 21 && name.substr(16) == ".json") committed.insert(name.substr(0, 16));
-    for (const auto& name : store_.list("graphs"))
-        if (!committed.count(name.substr(0, 16))) store_.remove("graphs", name);
+    if (!opt_.read_only)
+        for (const auto& name : store_.list("graphs"))
+            if (!committed.count(name.substr(0, 16))) store_.remove("graphs", name);
+    quota_.rebuild();
+}
+
+// The quota removed an artifact: nothing may still point at it.
+void App::forget_artifact(const std::string& kind, const std::string& id) {
+    if (kind == "graphs") {
+        std::lock_guard<std::mutex> lock(cache_mutex_);
+        summary_cache_.erase(id);
+        graph_cache_.remove_if([&](const auto& entry) { return entry.first == id; });
+    }
+    if (kind != "motions") jobs_.forget(id);
 }
 
 App::~App() = default;
 
+// What the default configuration (anyone may write, no limits) does not need to say: the
+// fields appear only when set, so its reply stays as it was.
+static void add_settings(json& h, const AccessControl& access, const ClientLimits& limits, const Quota& quota) {
+    if (std::string(access.writes()) != "open") h["writes"] = access.writes();  // "token" | "read-only"
+    if (quota.active()) {
+        const json q = quota.status();
+        for (auto it = q.begin(); it != q.end(); ++it) h["store"][it.key()] = *it;
+    }
+    if (limits.active())
+        h["limits"] = {{"requests_per_second", limits.options().rate}, {"burst", limits.options().burst},
+                       {"jobs_per_client", limits.options().jobs}, {"refused_requests", limits.refused_requests()},
+                       {"refused_jobs", limits.refused_jobs()}};
+}
+
 json App::health() const {
+    json h = health_counters();
+    add_settings(h, access_, limits_, quota_);
+    return h;
+}
+
+json App::health_counters() const {
     auto uptime = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
     return {{"status", "ok"},
             {"graph_format_version", MotionGraph::kFormatVersion},
@@ -115,16 +171,23 @@ json App::health() const {
             {"uptime_seconds", uptime}};
 }
 
-void App::answer_job(httplib::Response& res, const std::string& id, const std::string& kind,
+void App::answer_job(const httplib::Request& req, httplib::Response& res, const std::string& id, const std::string& kind,
                      const std::string& url, bool stored, const std::vector<std::string>& deprecated,
-                     std::function<void(Job&)> work) {
+                     Quota::Pin pin, std::function<void(Job&)> work) {
     if (stored) {
         json out = {{"id", id}, {"state", "done"}, {"url", url}};
         if (!deprecated.empty()) out["deprecated"] = deprecated;
         send_json(res, 200, out);
         return;
     }
-    auto sub = jobs_.submit(id, kind, url, std::move(work));
+    // A new job counts against its client and needs room; joining a running one does not.
+    ClientLimits::JobSlot slot;
+    auto running = jobs_.find(id);
+    if (!running || running->state() == JobState::Failed) {
+        quota_.check_room(kind == "graph" ? "graphs" : "policies");
+        slot = limits_.take_job_slot(req.remote_addr);
+    }
+    auto sub = jobs_.submit(id, kind, url, [slot, pin, work = std::move(work)](Job& job) { work(job); });
     if (!sub.job) {
         send_error(res, 503, "too many builds are waiting; retry later");
         return;
@@ -142,6 +205,7 @@ void App::post_motion(const httplib::Request& req, httplib::Response& res) {
         throw InputError("POST /api/motions needs ?name=<file name> (its extension picks the format)");
     if (req.body.empty()) throw ParseError(req.get_param_value("name"), 0, "empty file");
     auto r = datasets_.upload(req.get_param_value("name"), req.body, req.get_param_value("skeleton"));
+    quota_.touch("motions", r.id.substr(7));
     send_json(res, r.created ? 201 : 200, r.info);
 }
 
@@ -158,13 +222,19 @@ void App::post_graph(const httplib::Request& req, httplib::Response& res) {
     }
     const Normalized normalized = normalize_graph_params(body.value("params", json::object()));
     const json& params = normalized.value;
+    // The uploads it is built from stay while the job waits and runs (and count as used).
+    std::vector<ArtifactRef> uploads;
+    for (const auto& d : ids)
+        if (d.rfind("upload:", 0) == 0) uploads.push_back({"motions", d.substr(7)}), quota_.touch("motions", d.substr(7));
+    Quota::Pin pin = quota_.pin(uploads);
     // Content id: what the graph is made of (bytes via their hashes, params, format versions).
     Hasher h;
     h.text("mograph-graph").value(kArtifactVersion).value(MotionGraph::kFormatVersion).text(params.dump());
     for (const auto& d : ids) h.text(datasets_.content_hash(d));
     std::string id = h.hex();
     bool stored = store_.has("graphs", id + ".json");
-    answer_job(res, id, "graph", "/api/graphs/" + id, stored, normalized.deprecated,
+    if (stored) quota_.touch("graphs", id);
+    answer_job(req, res, id, "graph", "/api/graphs/" + id, stored, normalized.deprecated, pin,
                [this, id, ids, params](Job& job) { build_graph(job, id, ids, params); });
 }
 
@@ -175,6 +245,9 @@ void App::build_graph(Job& job, const std::string& id, const std::vector<std::st
     std::vector<DatasetInput> inputs;
     for (const auto& d : ids) inputs.push_back(datasets_.resolve(d));
     auto files = build_graph_files(inputs, params, [&job](const std::string& s, double f) { job.progress(s, f); });
+    uint64_t total = 0;
+    for (const auto& f : files) total += f.bytes.size();
+    Quota::Reservation room = quota_.reserve({"graphs", id}, total + 512);  // + the urls the summary gets
     for (size_t i = 0; i < files.size(); ++i) {
         if (i + 1 == files.size() && opt_.debug_build_delay_ms > 0) {
             // Test hook: a window in which the process can be killed with some files written
@@ -192,6 +265,7 @@ void App::build_graph(Job& job, const std::string& id, const std::vector<std::st
         }
         store_.write("graphs", id + "." + files[i].suffix, files[i].bytes);
     }
+    room.commit();
 }
 
 std::string App::graph_summary(const std::string& id) {
@@ -240,12 +314,13 @@ void App::get_graph(const httplib::Request& req, httplib::Response& res, const s
     if (summary.empty()) {
         if (auto job = jobs_.find(id)) {
             json st = job->status_json();
-            if (st["state"] == "failed") return send_error(res, 422, "the build of graph " + id + " failed: " + st["error"].get<std::string>());
+            if (st["state"] == "failed") return send_error(res, job->error_status(), "the build of graph " + id + " failed: " + st["error"].get<std::string>());
             st["status_url"] = "/api/jobs/" + id;
             return send_json(res, 202, st);
         }
         throw NotFound("unknown graph '" + id + "'");
     }
+    quota_.touch("graphs", id);
     std::string etag = "\"" + id + (part.empty() ? "" : "-" + part) + "\"";
     if (part.empty()) {
         if (not_modified(req, res, etag)) return;
@@ -278,6 +353,7 @@ void App::get_graph(const httplib::Request& req, httplib::Response& res, const s
 void App::post_policy(const httplib::Request& req, httplib::Response& res) {
     std::string graph = req.matches[1];
     json body = parse_body(req, opt_.max_json);
+    Quota::Pin pin = quota_.pin({{"graphs", graph}});  // the graph stays while its training waits and runs
     if (!store_.has("graphs", graph + ".json")) {
         if (auto job = jobs_.find(graph); job && job->state() != JobState::Failed)
             return send_error(res, 409, "graph " + graph + " is still being built (GET /api/jobs/" + graph + ")");
@@ -289,7 +365,9 @@ void App::post_policy(const httplib::Request& req, httplib::Response& res) {
     h.text("mograph-policy").value(kArtifactVersion).text(graph).text(spec.dump());
     std::string id = h.hex();
     bool stored = store_.has("policies", id + ".json");
-    answer_job(res, id, "policy", "/api/policies/" + id, stored, normalized.deprecated, [this, id, graph, spec](Job& job) {
+    quota_.touch("graphs", graph);
+    if (stored) quota_.touch("policies", id);
+    answer_job(req, res, id, "policy", "/api/policies/" + id, stored, normalized.deprecated, pin, [this, id, graph, spec](Job& job) {
         if (store_.has("policies", id + ".json")) return;
         ++policy_trains_;
         auto graph_bytes = store_.read("graphs", graph + ".graph");
@@ -300,7 +378,10 @@ void App::post_policy(const httplib::Request& req, httplib::Response& res) {
         p["graph"] = graph;
         p["request"] = spec;
         if (opt_.debug_build_delay_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(opt_.debug_build_delay_ms));
-        store_.write("policies", id + ".json", p.dump());
+        std::string bytes = p.dump();
+        Quota::Reservation room = quota_.reserve({"policies", id}, bytes.size());
+        store_.write("policies", id + ".json", bytes);
+        room.commit({"graphs", graph});
     });
 }
 
@@ -310,12 +391,13 @@ void App::get_policy(const httplib::Request& req, httplib::Response& res) {
     if (!p) {
         if (auto job = jobs_.find(id)) {
             json st = job->status_json();
-            if (st["state"] == "failed") return send_error(res, 422, "training policy " + id + " failed: " + st["error"].get<std::string>());
+            if (st["state"] == "failed") return send_error(res, job->error_status(), "training policy " + id + " failed: " + st["error"].get<std::string>());
             st["status_url"] = "/api/jobs/" + id;
             return send_json(res, 202, st);
         }
         throw NotFound("unknown policy '" + id + "'");
     }
+    quota_.touch("policies", id);
     if (not_modified(req, res, "\"" + id + "\"")) return;
     res.status = 200;
     res.set_content(std::move(*p), kJson);
@@ -338,6 +420,8 @@ void App::get_rollout(const httplib::Request& req, httplib::Response& res) {
     std::string format = req.has_param("format") ? req.get_param_value("format") : "json";
     if (format != "json" && format != "frames") throw InputError("format must be json or frames");
     std::string graph = json::parse(*p).at("graph").get<std::string>();
+    quota_.touch("policies", id);
+    quota_.touch("graphs", graph);
     std::string out = rollout_policy(*loaded_graph(graph), *p, schedule, seed, format == "frames");
     res.status = 200;
     res.set_content(std::move(out), format == "frames" ? "application/octet-stream" : kJson);
@@ -352,6 +436,46 @@ void App::get_job(const httplib::Request& req, httplib::Response& res) {
     if (store_.has("policies", id + ".json"))
         return send_json(res, 200, {{"id", id}, {"kind", "policy"}, {"state", "done"}, {"progress", 1.0}, {"result", "/api/policies/" + id}});
     throw NotFound("unknown job '" + id + "'");
+}
+
+static bool is_write(const httplib::Request& req) {
+    return req.method != "GET" && req.method != "HEAD" && req.method != "OPTIONS";
+}
+
+static void allow_cors(httplib::Response& res, const std::string& origin) {
+    res.set_header("Access-Control-Allow-Origin", origin);
+    res.set_header("Access-Control-Expose-Headers", "Location, Retry-After, WWW-Authenticate");
+    res.set_header("Vary", "Origin");
+}
+
+bool App::admit(const httplib::Request& req, httplib::Response& res) {
+    try {
+        limits_.admit_request(req.remote_addr);
+        std::string foreign = access_.allowed_foreign_origin(req);
+        if (!foreign.empty()) allow_cors(res, foreign);
+        // Writes are checked before their body is read: a refused upload costs no memory.
+        if (is_write(req) && (req.path == "/api" || req.path.rfind("/api/", 0) == 0))
+            access_.check_write(req, req.path == "/api/motions");
+        return true;
+    } catch (const HttpError& e) {
+        send_error(res, e);
+        return false;
+    }
+}
+
+// A CORS preflight: only the origins of --allow-origin may go on to write (same-origin pages
+// never ask).
+void App::preflight(const httplib::Request& req, httplib::Response& res) {
+    std::string foreign = access_.allowed_foreign_origin(req);
+    if (foreign.empty())
+        throw HttpError(403, "cross-origin request refused: " +
+                             (req.has_header("Origin") ? "a page from " + req.get_header_value("Origin") : std::string("a request without Origin")) +
+                             " may not call this server (start it with --allow-origin ORIGIN to allow one)");
+    allow_cors(res, foreign);
+    res.set_header("Access-Control-Allow-Methods", "GET, POST");
+    res.set_header("Access-Control-Allow-Headers", "Authorization, Content-Type");
+    res.set_header("Access-Control-Max-Age", "600");
+    res.status = 204;
 }
 
 void App::install(httplib::Server& srv) {
@@ -377,9 +501,11 @@ void App::install(httplib::Server& srv) {
         if (opt_.web_dir.empty() || !serve_static(opt_.web_dir, req, res)) throw NotFound("not found: " + req.path);
     }));
 
-    srv.set_pre_routing_handler([this](const httplib::Request&, httplib::Response&) {
+    srv.Options(".*", guarded([this](const httplib::Request& q, httplib::Response& r) { preflight(q, r); }));
+
+    srv.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
         ++requests_;
-        return httplib::Server::HandlerResponse::Unhandled;
+        return admit(req, res) ? httplib::Server::HandlerResponse::Unhandled : httplib::Server::HandlerResponse::Handled;
     });
     // Errors httplib answers itself (413 over the payload limit, 404 for unrouted methods, 400
     // for broken requests) get a JSON body too.
@@ -394,60 +520,47 @@ void App::install(httplib::Server& srv) {
 
 // ---- HttpServer --------------------------------------------------------------------------------
 
-// Debian's httplib 0.11 listens with a backlog of 5: a burst of new connections overflows it, and
-// the kernel drops handshakes (clients then stall for a second or fail to read a reply). Linux
-// lets listen() be called again on the bound socket to widen the queue; svr_sock_ is protected.
-struct WideBacklogServer : httplib::Server {
-    void widen_backlog(int n) {
-        if (svr_sock_ != INVALID_SOCKET) ::listen(svr_sock_, n);
-    }
-};
+static ConnectionOptions connection_options(const ServerOptions& o) {
+    ConnectionOptions c;
+    c.threads = std::max(2, o.http_threads);
+    c.max_connections = o.max_connections;
+    c.header_timeout = o.header_timeout;
+    return c;
+}
 
 HttpServer::HttpServer(ServerOptions options)
-    : app_(std::make_unique<App>(std::move(options))), srv_(std::make_unique<WideBacklogServer>()) {
+    : app_(std::make_unique<App>(std::move(options))), srv_(std::make_unique<RequestServer>()) {
     const ServerOptions& o = app_->options();
-    int threads = std::max(2, o.http_threads);
-    srv_->new_task_queue = [threads] { return new httplib::ThreadPool(size_t(threads)); };
     srv_->set_payload_max_length(size_t(o.max_upload));
-    // httplib writes a reply's headers and body separately: without NODELAY, Nagle holds the
-    // body until the client's delayed ACK (40 ms per small reply on loopback).
-    srv_->set_tcp_nodelay(true);
-    srv_->set_keep_alive_max_count(1000);
-    srv_->set_keep_alive_timeout(5);
     srv_->set_default_headers({{"Cross-Origin-Opener-Policy", "same-origin"},     // crossOriginIsolated:
                                {"Cross-Origin-Embedder-Policy", "require-corp"},  // wasm threads
                                {"Cross-Origin-Resource-Policy", "same-origin"},
                                {"X-Content-Type-Options", "nosniff"}});
     app_->install(*srv_);
+    // Connections, keep-alive, TCP_NODELAY and timeouts are the loop's (connections.hpp), not httplib's.
+    loop_ = std::make_unique<ConnectionLoop>(*srv_, connection_options(o));
 }
 
 HttpServer::~HttpServer() { stop(); }
 
 int HttpServer::start() {
     const ServerOptions& o = app_->options();
-    port_ = o.port == 0 ? srv_->bind_to_any_port(o.host) : (srv_->bind_to_port(o.host, o.port) ? o.port : -1);
-    if (port_ <= 0) throw InputError("cannot listen on " + o.host + ":" + std::to_string(o.port));
-    static_cast<WideBacklogServer&>(*srv_).widen_backlog(1024);
-    bound_ = true;
-    thread_ = std::thread([this] { srv_->listen_after_bind(); });
+    port_ = loop_->bind(o.host, o.port);
+    thread_ = std::thread([this] { loop_->run(); });
     return port_;
 }
 
 void HttpServer::run() {
     const ServerOptions& o = app_->options();
-    port_ = o.port == 0 ? srv_->bind_to_any_port(o.host) : (srv_->bind_to_port(o.host, o.port) ? o.port : -1);
-    if (port_ <= 0) throw InputError("cannot listen on " + o.host + ":" + std::to_string(o.port));
-    static_cast<WideBacklogServer&>(*srv_).widen_backlog(1024);
-    bound_ = true;
+    port_ = loop_->bind(o.host, o.port);
     std::printf("serving on http://%s:%d/\n", o.host.c_str(), port_);
     std::fflush(stdout);
-    srv_->listen_after_bind();
+    loop_->run();
 }
 
 void HttpServer::stop() {
-    if (bound_) srv_->stop();
+    if (loop_) loop_->stop();
     if (thread_.joinable()) thread_.join();
-    bound_ = false;
 }
 
 }  // namespace mograph::server

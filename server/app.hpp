@@ -15,14 +15,20 @@
 
 #include <nlohmann/json.hpp>
 
+#include "access.hpp"
+#include "client_limits.hpp"
 #include "datasets.hpp"
 #include "jobs.hpp"
 #include "mograph/motion_graph.hpp"
+#include "quota.hpp"
 #include "store.hpp"
 
 namespace httplib { class Server; struct Request; struct Response; }
 
 namespace mograph::server {
+
+class RequestServer;   // connections.hpp
+class ConnectionLoop;
 
 struct ServerOptions {
     std::string host = "127.0.0.1";
@@ -36,6 +42,20 @@ struct ServerOptions {
     uint64_t max_json = 1ull << 20;         // bytes of a JSON request body
     size_t max_queued_jobs = 64;            // more waiting builds get 503
     int debug_build_delay_ms = 0;           // test hook: sleep inside each build before storing it
+
+    // Who may write (access.hpp). The defaults let anyone on the listening address write.
+    std::string write_token;                // "" = no token needed
+    bool read_only = false;                 // serve the store as it is; every POST 403
+    std::vector<std::string> allow_origins; // foreign page origins that may write
+    // Store limits (quota.hpp); 0 = none.
+    uint64_t store_max_bytes = 0;
+    uint64_t uploads_max = 0;
+    // Per-client limits (client_limits.hpp); 0 = none.
+    double client_rps = 0, client_burst = 0;
+    int client_jobs = 0;
+    // Connections (connections.hpp).
+    int max_connections = 768;              // open at once (more wait in the kernel's queue)
+    double header_timeout = 60;             // s for a request head to arrive (else 408)
 };
 
 class App {
@@ -46,13 +66,20 @@ public:
 
     const ServerOptions& options() const { return opt_; }
     Store& store() { return store_; }
-    nlohmann::json health() const;
+    nlohmann::json health() const;  // the counters, plus the access and limit settings when set
 
     // Counters the tests read through /api/health.
     uint64_t graph_builds() const { return graph_builds_; }
     uint64_t policy_trains() const { return policy_trains_; }
+    Quota& quota() { return quota_; }
 
 private:
+    // Before routing: the per-client request rate, CORS headers for allowed foreign origins and,
+    // for writes, the access checks. false: answered here (refused).
+    bool admit(const httplib::Request&, httplib::Response&);
+    nlohmann::json health_counters() const;
+    void preflight(const httplib::Request&, httplib::Response&);
+    void forget_artifact(const std::string& kind, const std::string& id);  // removed by the quota
     void post_motion(const httplib::Request&, httplib::Response&);
     void post_graph(const httplib::Request&, httplib::Response&);
     void build_graph(Job& job, const std::string& id, const std::vector<std::string>& datasets,
@@ -65,14 +92,19 @@ private:
 
     // 200 + the artifact's url when it is stored; else a job (202 + status url), or 503. The
     // reply lists `deprecated` parameter names the request used.
-    void answer_job(httplib::Response& res, const std::string& id, const std::string& kind,
+    // A new job holds `slot` (the client's job count) and `pin` (the artifacts it needs) until
+    // it ends.
+    void answer_job(const httplib::Request& req, httplib::Response& res, const std::string& id, const std::string& kind,
                     const std::string& url, bool stored, const std::vector<std::string>& deprecated,
-                    std::function<void(Job&)> work);
+                    Quota::Pin pin, std::function<void(Job&)> work);
     std::string graph_summary(const std::string& id);  // "" when the graph is not stored
     std::shared_ptr<const MotionGraph> loaded_graph(const std::string& id);  // throws NotFound
 
     ServerOptions opt_;
+    AccessControl access_;
+    ClientLimits limits_;
     Store store_;
+    Quota quota_;
     Datasets datasets_;
     std::atomic<uint64_t> graph_builds_{0}, policy_trains_{0}, requests_{0};
     std::chrono::steady_clock::time_point started_;
@@ -95,10 +127,10 @@ public:
 
 private:
     std::unique_ptr<App> app_;
-    std::unique_ptr<httplib::Server> srv_;
+    std::unique_ptr<RequestServer> srv_;
+    std::unique_ptr<ConnectionLoop> loop_;
     std::thread thread_;
     int port_ = 0;
-    bool bound_ = false;
 };
 
 }  // namespace mograph::server

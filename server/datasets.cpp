@@ -27,7 +27,8 @@ std::string hash_motion(const Motion& m) {
     return h.hex();
 }
 
-Datasets::Datasets(std::string data_dir, Store& store) : data_dir_(std::move(data_dir)), store_(store) {
+Datasets::Datasets(std::string data_dir, Store& store, Quota* quota)
+    : data_dir_(std::move(data_dir)), store_(store), quota_(quota) {
     walker_hash_ = hash_motion(make_walker());
     scan_data_dir();
 }
@@ -211,6 +212,8 @@ UploadResult Datasets::upload(const std::string& raw_name, std::string bytes, co
     if (format == FileFormat::Unknown)
         throw ParseError(name, 0, "unknown file format (expected BVH, C3D, ASF or AMC)");
     std::vector<NamedBytes> files;
+    Quota::Pin pin;  // an AMC's ASF stays while the AMC is stored (room is made for it)
+    if (format == FileFormat::Amc && quota_ && skeleton.rfind("upload:", 0) == 0) pin = quota_->pin({{"motions", skeleton.substr(7)}});
     if (format == FileFormat::Amc) {
         if (skeleton.empty())
             throw InputError("an AMC file needs its skeleton: upload the ASF first and pass ?skeleton=<its id>");
@@ -235,7 +238,12 @@ UploadResult Datasets::upload(const std::string& raw_name, std::string bytes, co
     if (format == FileFormat::Amc) r.info["skeleton"] = skeleton;
     std::lock_guard<std::mutex> lock(mutex_);
     r.created = !store_.has("motions", hex + ".upload");
-    if (r.created) store_.write("motions", hex + ".upload", r.info.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n" + bytes);
+    if (r.created) {
+        std::string record = r.info.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n" + bytes;
+        Quota::Reservation room = quota_ ? quota_->reserve({"motions", hex}, record.size()) : Quota::Reservation();
+        store_.write("motions", hex + ".upload", record);
+        room.commit(format == FileFormat::Amc ? ArtifactRef{"motions", skeleton.substr(7)} : ArtifactRef{});
+    }
     return r;
 }
 

@@ -14,6 +14,7 @@
 
 #include "mograph/motion.hpp"
 #include "mograph/motion_io.hpp"
+#include "quota.hpp"
 #include "store.hpp"
 
 namespace mograph::server {
@@ -36,7 +37,8 @@ struct UploadResult {
 
 class Datasets {
 public:
-    Datasets(std::string data_dir, Store& store);
+    // quota: makes room for uploads (nullptr: no limits).
+    Datasets(std::string data_dir, Store& store, Quota* quota = nullptr);
 
     // {datasets: [...]} grouped: builtin walker, data files, uploads.
     nlohmann::json list_json();
@@ -45,7 +47,7 @@ public:
     // The same dataset's content hash without keeping its bytes (cached by file size and mtime).
     std::string content_hash(const std::string& id);
     // Parses the bytes (ParseError -> the caller answers 422) and stores them. `skeleton`: an
-    // uploaded ASF's id, required for an AMC.
+    // uploaded ASF's id, required for an AMC. A full store: HttpError 507 (quota.hpp).
     UploadResult upload(const std::string& name, std::string bytes, const std::string& skeleton);
 
 private:
@@ -61,6 +63,7 @@ private:
 
     std::string data_dir_;
     Store& store_;
+    Quota* quota_;
     std::mutex mutex_;
     std::map<std::string, DataEntry> data_;          // id -> entry
     std::string walker_hash_;

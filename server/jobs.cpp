@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "http_error.hpp"
+
 namespace mograph::server {
 
 constexpr size_t kKeepFinishedJobs = 1000;  // status of older finished jobs is forgotten
@@ -25,6 +27,11 @@ void Job::progress(const std::string& stage, double fraction) {
     std::lock_guard<std::mutex> lock(mutex_);
     stage_ = stage;
     fraction_ = std::clamp(fraction, 0.0, 1.0);
+}
+
+int Job::error_status() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return error_status_;
 }
 
 nlohmann::json Job::status_json() const {
@@ -71,6 +78,13 @@ std::shared_ptr<Job> JobPool::find(const std::string& id) const {
     return it == jobs_.end() ? nullptr : it->second;
 }
 
+void JobPool::forget(const std::string& id) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = jobs_.find(id);
+    if (it != jobs_.end() && (it->second->state() == JobState::Done || it->second->state() == JobState::Failed))
+        jobs_.erase(it);
+}
+
 size_t JobPool::queued() const {
     std::lock_guard<std::mutex> lock(mutex_);
     return queue_.size();
@@ -103,8 +117,13 @@ void JobPool::run() {
         ++started_;
         std::string error;
         bool ok = true;
+        int status = 422;
         try {
             job->work_(*job);
+        } catch (const HttpError& e) {
+            ok = false;
+            error = e.what();
+            status = e.status;
         } catch (const std::exception& e) {
             ok = false;
             error = e.what();
@@ -112,12 +131,16 @@ void JobPool::run() {
             ok = false;
             error = "unknown error";
         }
+        // Free what the closure captured (loaded motions, its pins on the store, the client's
+        // job slot) before the job shows as finished, and outside its lock: releasing a pin
+        // takes the quota's lock, which an eviction holds while it forgets finished jobs.
+        job->work_ = nullptr;
         {
             std::lock_guard<std::mutex> lock(job->mutex_);
             job->state_ = ok ? JobState::Done : JobState::Failed;
             job->error_ = error;
+            job->error_status_ = status;
             if (ok) { job->stage_ = "done"; job->fraction_ = 1.0; }
-            job->work_ = nullptr;  // free what the closure captured (loaded motions)
         }
         ++(ok ? succeeded_ : failed_);
         std::lock_guard<std::mutex> lock(mutex_);

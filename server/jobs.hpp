@@ -30,6 +30,9 @@ public:
     // Called by the work function (any thread): stage name and fraction in [0, 1].
     void progress(const std::string& stage, double fraction);
     nlohmann::json status_json() const;  // {id, kind, state, stage, progress, error?, result?}
+    // The HTTP status a failed job's artifact answers with: 422 (bad data), or the status of
+    // the HttpError it failed with (507: the store was full).
+    int error_status() const;
 
 private:
     friend class JobPool;
@@ -39,6 +42,7 @@ private:
     std::string stage_ = "queued";
     double fraction_ = 0;
     std::string error_;
+    int error_status_ = 422;
     std::function<void(Job&)> work_;
 };
 
@@ -58,6 +62,9 @@ public:
     Submitted submit(const std::string& id, const std::string& kind, const std::string& result_url,
                      std::function<void(Job&)> work);
     std::shared_ptr<Job> find(const std::string& id) const;
+    // Forgets a finished job (its artifact was removed from the store): the next request for
+    // it starts a new one instead of pointing at the gone artifact.
+    void forget(const std::string& id);
 
     // Counters for /api/health and the tests: every job that started running, and how each ended.
     uint64_t started() const { return started_; }

@@ -1,6 +1,11 @@
 #include "store.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+
+#include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <system_error>
 
 #include "mograph/error.hpp"
@@ -26,9 +31,10 @@ static bool valid_kind(const std::string& kind) {
     return false;
 }
 
-Store::Store(std::string root) : root_(std::move(root)) {
+Store::Store(std::string root, bool read_only) : root_(std::move(root)), read_only_(read_only) {
     std::error_code ec;
     for (const char* k : kKinds) {
+        if (read_only_) continue;
         fs::create_directories(fs::path(root_) / k, ec);
         if (ec) throw InputError("cannot create the store folder " + (fs::path(root_) / k).string() + ": " + ec.message());
     }
@@ -53,10 +59,13 @@ void Store::scan() {
             std::string name = entry.path().filename().string();
             if (name.find(".tmp.") != std::string::npos) {
                 std::error_code rm;
-                if (fs::remove(entry.path(), rm)) ++stray_removed_;
+                if (!read_only_ && fs::remove(entry.path(), rm)) ++stray_removed_;
                 continue;
             }
-            if (entry.is_regular_file() && valid_artifact_name(name)) names.insert(name);
+            if (!entry.is_regular_file() || !valid_artifact_name(name)) continue;
+            struct stat st {};
+            if (::stat(entry.path().c_str(), &st) != 0) continue;
+            names[name] = {uint64_t(st.st_size), double(st.st_mtim.tv_sec) + 1e-9 * double(st.st_mtim.tv_nsec)};
         }
     }
 }
@@ -76,20 +85,54 @@ std::optional<std::string> Store::read(const std::string& kind, const std::strin
     }
 }
 
+static double now_epoch() {
+    return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+std::optional<std::string> Store::read_head(const std::string& kind, const std::string& name, size_t max_bytes) const {
+    if (!has(kind, name)) return std::nullopt;
+    std::ifstream in(path(kind, name), std::ios::binary);
+    if (!in) return std::nullopt;
+    std::string out(max_bytes, '\0');
+    in.read(out.data(), std::streamsize(max_bytes));
+    out.resize(size_t(in.gcount()));
+    return out;
+}
+
 void Store::write(const std::string& kind, const std::string& name, const std::string& bytes) {
+    if (read_only_) throw InputError("the store " + root_ + " is read-only");
     write_file_atomic(path(kind, name), bytes);
     std::lock_guard<std::mutex> lock(mutex_);
-    index_[kind].insert(name);
+    index_[kind][name] = {uint64_t(bytes.size()), now_epoch()};
 }
 
 std::vector<std::string> Store::list(const std::string& kind) const {
     std::lock_guard<std::mutex> lock(mutex_);
     auto it = index_.find(kind);
     if (it == index_.end()) return {};
+    std::vector<std::string> out;
+    for (const auto& [name, info] : it->second) out.push_back(name);
+    return out;
+}
+
+std::vector<std::pair<std::string, Store::FileInfo>> Store::entries(const std::string& kind) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = index_.find(kind);
+    if (it == index_.end()) return {};
     return {it->second.begin(), it->second.end()};
 }
 
+void Store::touch(const std::string& kind, const std::string& name) {
+    if (read_only_) return;
+    std::string p = path(kind, name);
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = index_[kind].find(name);
+    if (it == index_[kind].end()) return;
+    if (::utimensat(AT_FDCWD, p.c_str(), nullptr, 0) == 0) it->second.mtime = now_epoch();
+}
+
 void Store::remove(const std::string& kind, const std::string& name) {
+    if (read_only_) throw InputError("the store " + root_ + " is read-only");
     std::string p = path(kind, name);
     std::lock_guard<std::mutex> lock(mutex_);
     index_[kind].erase(name);

@@ -4,6 +4,9 @@
 // leaves a half-written artifact visible.
 //
 // Layout: <root>/<kind>/<id>.<ext>, e.g. graphs/3f...a1.graph, policies/9c...02.json.
+//
+// A read-only store (mograph-server --read-only) changes nothing on disk: it creates no folder,
+// leaves stray files where they are (still invisible) and refuses writes.
 #pragma once
 #include <cstdint>
 #include <map>
@@ -18,17 +21,29 @@ namespace mograph::server {
 class Store {
 public:
     // Creates the folder when missing. Throws InputError when it cannot.
-    explicit Store(std::string root);
+    explicit Store(std::string root, bool read_only = false);
 
     const std::string& root() const { return root_; }
 
     // kind: a sub-folder ("motions", "graphs", ...); name: "<id>.<ext>" (letters, digits, '.', '-', '_').
     bool has(const std::string& kind, const std::string& name) const;
     std::optional<std::string> read(const std::string& kind, const std::string& name) const;
+    // The first max_bytes of the file (an upload's metadata line) without reading it all.
+    std::optional<std::string> read_head(const std::string& kind, const std::string& name, size_t max_bytes) const;
     // Atomic: readers see the old file or the whole new one. Throws InputError on failure.
     void write(const std::string& kind, const std::string& name, const std::string& bytes);
     std::vector<std::string> list(const std::string& kind) const;  // names, sorted
     void remove(const std::string& kind, const std::string& name);
+
+    struct FileInfo {
+        uint64_t bytes = 0;
+        double mtime = 0;  // seconds since the epoch: when written, or last touched
+    };
+    std::vector<std::pair<std::string, FileInfo>> entries(const std::string& kind) const;  // sorted by name
+    // Sets the file's modification time to now (the quota's record of its last use, kept across
+    // restarts). No-op for a missing file or a read-only store.
+    void touch(const std::string& kind, const std::string& name);
+    bool read_only() const { return read_only_; }
 
     // What the last scan found and removed (for logs and tests).
     int stray_files_removed() const { return stray_removed_; }
@@ -40,8 +55,9 @@ private:
 
     std::string root_;
     mutable std::mutex mutex_;
-    std::map<std::string, std::set<std::string>> index_;  // kind -> names
+    std::map<std::string, std::map<std::string, FileInfo>> index_;  // kind -> name -> size, time
     int stray_removed_ = 0;
+    bool read_only_ = false;
 };
 
 // True for a name the store accepts (no separators, no "..", not empty, not a temp name).

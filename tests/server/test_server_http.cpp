@@ -234,7 +234,7 @@ TEST_F(ServerHttp, BadUploadsAre422WithTheParseError) {
     std::string err = json::parse(r->body)["error"];
     EXPECT_EQ(err.rfind("broken.bvh:", 0), 0u) << err;  // names the file (and the line)
 
-    r = c.Post("/api/motions?name=notes.txt", "just text", "text/plain");
+    r = c.Post("/api/motions?name=notes.txt", "just text", "application/octet-stream");  // text/plain: 415 (test_server_access)
     EXPECT_EQ(r->status, 422);
     EXPECT_TRUE(is_json_error(r->body));
     r = c.Post("/api/motions?name=x.c3d", std::string(100, '\0'), "application/octet-stream");
