@@ -3,13 +3,29 @@
 // {"error"} becomes a thrown Error with its sentence.
 const POLL_MS = 150;
 
+// The write token (mograph-server --write-token): asked for on the first 401, kept in
+// sessionStorage, sent as a Bearer header on POSTs only.
+const TOKEN_KEY = 'mograph-write-token';
+const withToken = (init) => {
+  const token = sessionStorage.getItem(TOKEN_KEY);
+  return init.method === 'POST' && token ? { ...init, headers: { ...init.headers, Authorization: `Bearer ${token}` } } : init;
+};
+const askToken = () => {
+  const token = globalThis.prompt?.('This server needs its write token to build and train:')?.trim();
+  if (token) sessionStorage.setItem(TOKEN_KEY, token);
+  return Boolean(token);
+};
+
 export class ServerApi {
   constructor(base = '/api') { this.base = base; }
 
   async #fetch(path, init = {}) {
     let res;
     try {
-      res = await fetch(`${this.base}${path}`, init);
+      res = await fetch(`${this.base}${path}`, withToken(init));
+      // A server started with --write-token answers 401: ask once, keep it for this tab, retry.
+      if (res.status === 401 && askToken()) res = await fetch(`${this.base}${path}`, withToken(init));
+      if (res.status === 403 && init.method === 'POST') sessionStorage.removeItem(TOKEN_KEY);  // wrong: ask again next time
     } catch (e) {
       throw new Error(`the server did not answer ${path}: ${e.message}`);
     }
