@@ -347,7 +347,8 @@ TransitionSearch find_transitions(const std::vector<PointClouds>& clips, const T
         out.minima = store.count();
         best = smallest_of_grid(clips, o, g, store, selection_size(o.ratio, out.minima), out.grid_passes);
     }
-    out.selected = refine(clips, g, best, o.threads);
+    // Sharded: the other ranks are done once they have sent, so rank 0 refines on every core.
+    out.selected = refine(clips, g, best, o.exchange && o.exchange->shard.count > 1 ? 0 : o.threads);
     if (o.keep_minima) {
         std::vector<Candidate>& all = store.all();
         std::sort(all.begin(), all.end(), by_position);
