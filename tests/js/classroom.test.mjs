@@ -16,9 +16,17 @@ const shots = resolve(repoRoot, 'build/screenshots');
 mkdirSync(shots, { recursive: true });
 let server, browser, page, base;
 const pageErrors = [];
+// A plain static server answers the page's probe of mograph-server (GET /api/health) with 404, as
+// it should; Chromium logs that as a console error, which is not one of the page's.
+const notFound = [];
 const watch = (p) => {
   p.on('pageerror', (e) => pageErrors.push(e.message));
-  p.on('console', (m) => { if (m.type() === 'error') pageErrors.push(`console: ${m.text()}`); });
+  p.on('response', (r) => { if (r.status() === 404) notFound.push(new URL(r.url()).pathname); });
+  p.on('console', (m) => {
+    if (m.type() !== 'error') return;
+    if (/Failed to load resource.*404/.test(m.text()) && notFound.length && notFound.every((u) => u === '/api/health')) return;
+    pageErrors.push(`console: ${m.text()}`);
+  });
 };
 
 before(async () => {
@@ -242,9 +250,9 @@ test('the paper\'s experiments in the page equal the CLI\'s `experiment paper` f
     if (process.env.MOGRAPH_REQUIRE_DATA === '1') throw new Error(`native CLI missing (${cli})`);
     return t.skip('native CLI not built (build/release/mograph)');
   }
-  // One ratio: at 0.25 and 0.5 the walker's graph built in WASM differs from the native one (the
-  // selection boundary of the grid's float distances; seen in this branch, left to the grid's owner).
-  await page.fill('#x-ratios', '0.2');
+  // Two ratios: at 0.5 the selection cut falls among many near-equal distances, so this also checks
+  // that the graph built in WASM is the native one bit for bit.
+  await page.fill('#x-ratios', '0.2,0.5');
   await page.fill('#x-seeds', '2');
   await page.fill('#x-seed', '3');
   await page.fill('#x-episodes', '300');
@@ -265,10 +273,10 @@ test('the paper\'s experiments in the page equal the CLI\'s `experiment paper` f
   const dir = mkdtempSync(join(tmpdir(), 'mograph-x-'));
   try {
     execFileSync(cli, ['experiment', 'paper', '--seeds', '2', '--seed', '3', '--episodes', '300', '--steps', '50',
-      '--ratios', '0.2', '-q', '--out', dir], { encoding: 'utf8' });
+      '--ratios', '0.2', '0.5', '-q', '--out', dir], { encoding: 'utf8' });
     const want = JSON.parse(readFileSync(join(dir, 'summary.json'), 'utf8'));
     const got = s.experiments.summary;
-    assert.equal(got.configs.length, 12);
+    assert.equal(got.configs.length, 24);
     assert.deepEqual(got.configs.map((c) => c.id), want.configs.map((c) => c.id));
     for (let k = 0; k < want.configs.length; k++) {
       assert.deepEqual(got.configs[k].stats, want.configs[k].stats, `stats of ${want.configs[k].id}`);
@@ -283,13 +291,13 @@ test('the paper\'s experiments in the page equal the CLI\'s `experiment paper` f
     await page.setInputFiles('#x-cli', join(dir, 'cli-summary.json'));
     await page.waitForFunction(() => window.appStatus.experiments.cli, null, { timeout: 10000 });
     const c = (await status()).experiments.cli;
-    assert.ok(c.cells >= 12 * 7, `${c.cells} cells`);
+    assert.ok(c.cells >= 24 * 6, `${c.cells} cells`);  // six headline numbers per configuration at least
     assert.equal(c.equal, c.cells);
     console.log(`# experiments: ${got.configs.length} configs x 2 seeds in ${s.experiments.seconds.toFixed(1)} s in the worker; ${c.equal}/${c.cells} cells equal the CLI's`);
   } finally {
     rmSync(dir, { recursive: true, force: true });
   }
-  assert.equal(await page.locator('#x-multiples figure svg').count(), 12);
+  assert.equal(await page.locator('#x-multiples figure svg').count(), 24);
   await page.locator('#experiments-panel').screenshot({ path: `${shots}/classroom-experiments.png` });
   await page.click('input[name="x-figure"][value="last"]');
   assert.equal((await status()).experiments.multiples.which, 'last');
@@ -316,7 +324,7 @@ test('compare runs: every run is kept, two side by side with what differs marked
 test('the link rebuilds and retrains to the same Q-table hash', async () => {
   assert.ok(firstRun?.link, 'the plan test trained first');
   assert.match(firstRun.link, /data=walker/);
-  assert.match(firstRun.link, /train=2500:\+x,2500:\+z,2500:-x,2500:-z/);
+  assert.match(decodeURIComponent(firstRun.link), /train=2500:\+x,2500:\+z,2500:-x,2500:-z/);
   assert.match(firstRun.link, /mode=relative/);
   const p2 = await browser.newPage({ viewport: { width: 1280, height: 800 } });
   watch(p2);

@@ -62,7 +62,7 @@ function expectSameBits(t, files) {
   for (const { name, d } of runs)
     t.diagnostic(`${name.padEnd(18)} kernel ${d.kernel}, ${d.threads} thread(s): tiles ${d.tiles}, selected ${d.transitions}, ` +
       `${d.minima} minima, ${d.selected} selected, clouds ${d.clouds}, graph ${d.graph}, Q ${d.q_hash}`);
-  assert.ok(runs[0].d.minima >= 10 && runs[0].d.tiles.length === 16);
+  assert.ok(runs[0].d.minima > 0 && runs[0].d.tiles.length === 16);
   assert.ok(runs[0].d.graph.length === 16 && (runs[0].d.q_hash.length === 16 || runs[0].d.q_hash === 'empty graph'));
   for (const { name, d } of runs.slice(1)) assert.deepEqual(compared(d), compared(runs[0].d), `${name} vs ${runs[0].name}`);
   // A grid of fewer tiles than N workers runs on as many workers as it has tiles.

@@ -102,6 +102,7 @@ test('server mode: build the walker graph and train exp 1 on the server, replay 
   // Hovering reads the server's per-pixel distances (grid.f32): the tooltip shows that value.
   const f32 = new Float32Array(await (await fetch(`${base}/api/graphs/${s.server.graphId}/grid.f32`)).arrayBuffer());
   assert.equal(f32.length, summary.grid.width * summary.grid.height);
+  await page.locator('#grid-canvas').scrollIntoViewIfNeeded();  // below the fold since the classroom panels
   const box = await page.locator('#grid-canvas').boundingBox();
   const [px, py] = [Math.floor(0.3 * summary.grid.width), Math.floor(0.6 * summary.grid.height)];
   await page.mouse.move(box.x + ((px + 0.5) / summary.grid.width) * box.width, box.y + ((py + 0.5) / summary.grid.height) * box.height);

@@ -24,6 +24,22 @@ export class GridView {
       const entry = hit && this.pick(hit.px, hit.py);
       if (entry) this.onPick?.(entry);
     });
+    // Keyboard: left / right step through the transition edges, Enter previews the current one.
+    this.keyIndex = -1;
+    canvas.addEventListener('keydown', (e) => {
+      if (!this.grid || !this.edges.length) return;
+      if (e.key === 'ArrowRight' || e.key === 'ArrowLeft') {
+        const n = this.edges.length;
+        this.keyIndex = (this.keyIndex + (e.key === 'ArrowRight' ? 1 : n - 1) + (this.keyIndex < 0 ? 1 : 0)) % n;
+        const ed = this.edges[this.keyIndex];
+        this.note.textContent = `transition ${this.keyIndex + 1} of ${n}: clip ${ed.clip_a} frame ${ed.a_first} -> clip ${ed.clip_b} frame ${ed.b_last} (Enter previews it)`;
+        e.preventDefault();
+      } else if (e.key === 'Enter' && this.keyIndex >= 0) {
+        const ed = this.edges[this.keyIndex];
+        this.onPick?.({ clip_a: ed.clip_a, frame_a: ed.a_first, clip_b: ed.clip_b, frame_b: ed.b_last, block: 1, ...this.pixelOfEdge(ed) });
+        e.preventDefault();
+      }
+    });
   }
 
   // The graph's transition edges (summary.edges), to name the exact entry of a clicked pixel.
