@@ -6,12 +6,12 @@
 // the same files with the same bytes, and no build ever ran.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn } from 'node:child_process';
 import { createServer } from 'node:http';
 import { existsSync, mkdtempSync, readdirSync, readFileSync, rmSync, statSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join, resolve } from 'node:path';
 import { launch } from './browser.mjs';
+import { startServer as startServerProcess } from './server-process.mjs';
 import { repoRoot } from './load-wasm.mjs';
 
 const binary = resolve(repoRoot, 'build/release/server/mograph-server');
@@ -22,21 +22,11 @@ if (missing && required) throw new Error(`MOGRAPH_REQUIRE_DATA=1 but ${missing}`
 
 let server, store, base, evil, evilBase, browser;
 
-function startServer() {
+async function startServer() {
   store = mkdtempSync(join(tmpdir(), 'mograph-csrf-'));
-  server = spawn(binary, ['--port', '0', '--store', store], { stdio: ['ignore', 'pipe', 'pipe'] });
-  let stderr = '';
-  server.stderr.on('data', (d) => { stderr += d; });
-  return new Promise((ok, fail) => {
-    let out = '';
-    const timer = setTimeout(() => fail(new Error(`mograph-server did not start: ${stderr}`)), 20000);
-    server.stdout.on('data', (d) => {
-      out += d;
-      const m = out.match(/serving on (http:\/\/[^\s]+)/);
-      if (m) { clearTimeout(timer); ok(m[1].replace(/\/$/, '')); }
-    });
-    server.on('exit', (code) => { clearTimeout(timer); fail(new Error(`mograph-server exited (${code}): ${stderr}`)); });
-  });
+  let url;
+  ({ proc: server, url } = await startServerProcess(binary, ['--store', store]));
+  return url;
 }
 
 // The attacker's site: one page, on its own port (another origin).

@@ -4,11 +4,11 @@
 // Q-table hash recomputed in the browser equals the server's q_hash).
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn } from 'node:child_process';
 import { existsSync, mkdirSync, mkdtempSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join, resolve } from 'node:path';
 import { launch } from './browser.mjs';
+import { startServer as startServerProcess } from './server-process.mjs';
 import { startStaticServer } from './static-server.mjs';
 import { repoRoot } from './load-wasm.mjs';
 
@@ -23,21 +23,11 @@ let server, store, base, browser, page;
 const pageErrors = [];
 
 // Starts the server on a free port (--port 0) and reads the URL it prints.
-function startServer() {
+async function startServer() {
   store = mkdtempSync(join(tmpdir(), 'mograph-store-'));
-  server = spawn(binary, ['--port', '0', '--web', resolve(repoRoot, 'web'), '--store', store], { stdio: ['ignore', 'pipe', 'pipe'] });
-  let stderr = '';
-  server.stderr.on('data', (d) => { stderr += d; });
-  return new Promise((ok, fail) => {
-    let out = '';
-    const timer = setTimeout(() => fail(new Error(`mograph-server did not start: ${stderr}`)), 20000);
-    server.stdout.on('data', (d) => {
-      out += d;
-      const m = out.match(/serving on (http:\/\/[^\s]+)/);
-      if (m) { clearTimeout(timer); ok(m[1].replace(/\/$/, '')); }
-    });
-    server.on('exit', (code) => { clearTimeout(timer); fail(new Error(`mograph-server exited (${code}): ${stderr}`)); });
-  });
+  let url;
+  ({ proc: server, url } = await startServerProcess(binary, ['--web', resolve(repoRoot, 'web'), '--store', store]));
+  return url;
 }
 
 before(async () => {

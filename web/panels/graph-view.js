@@ -3,7 +3,7 @@
 // colour), the playing edge highlighted. Same interface as LaneGraph: setGraph, layout, nodeAt,
 // draw; onTick is called while the simulation moves.
 import { forceSimulation, forceLink, forceManyBody, forceCenter, forceCollide } from 'd3-force';
-import { CLIP_COLOURS } from './lane-graph.js';
+import { CLIP_COLOURS, nearestNode } from './lane-graph.js';
 
 export class ForceGraph {
   constructor() {
@@ -40,14 +40,7 @@ export class ForceGraph {
     this.pos = this.nodes.map((n) => ({ x: ox + (n.x - x0) * s, y: oy + (n.y - y0) * s }));
   }
 
-  nodeAt(x, y, radius = 7) {
-    let best = -1, bd = radius * radius;
-    this.pos.forEach((p, i) => {
-      const d = (p.x - x) ** 2 + (p.y - y) ** 2;
-      if (d < bd) { bd = d; best = i; }
-    });
-    return best;
-  }
+  nodeAt(x, y, radius = 7) { return nearestNode(this.pos, x, y, radius); }
 
   draw(g, { current = -1, hover = -1, focus = -1 } = {}) {
     const P = this.pos;

@@ -3,6 +3,16 @@
 // or above / below their own row: forward in time above, backward below). Frames the SCC prune
 // cut (outside the summary's clips[].kept_frames) are grey and dashed. Shapes carry the meaning
 // as well as colours: straight = original, arc = transition.
+// The index of the node position nearest (x, y) within `radius` pixels, or -1 (both layouts).
+export function nearestNode(pos, x, y, radius) {
+  let best = -1, bd = radius * radius;
+  pos.forEach((p, i) => {
+    const d = (p.x - x) ** 2 + (p.y - y) ** 2;
+    if (d < bd) { bd = d; best = i; }
+  });
+  return best;
+}
+
 export const CLIP_COLOURS = ['#2563eb', '#0e9f6e', '#9333ea', '#0891b2', '#a16207', '#db2777', '#4b5563', '#65a30d', '#e8590c', '#1d4ed8'];
 const TRANSITION = 'rgba(190,24,24,0.42)';
 
@@ -29,14 +39,7 @@ export class LaneGraph {
     this.size = [w, h];
   }
 
-  nodeAt(x, y, radius = 7) {
-    let best = -1, bd = radius * radius;
-    this.pos.forEach((p, i) => {
-      const d = (p.x - x) ** 2 + (p.y - y) ** 2;
-      if (d < bd) { bd = d; best = i; }
-    });
-    return best;
-  }
+  nodeAt(x, y, radius = 7) { return nearestNode(this.pos, x, y, radius); }
 
   // The curve of edge e: [x0, y0, cx, cy, x1, y1] (a quadratic Bezier) or a straight line (cx = null).
   curve(e) {
