@@ -153,6 +153,20 @@ TEST(GltfScene, KeyRateSetsFpsAndFrameCount) {
     EXPECT_EQ(clip_fps(c, AnimSampleOptions{24.0}), 24.0);
 }
 
+TEST(GltfScene, SparseKeysAreSampledAtOneFpsNotZero) {
+    // Two keys 1000 s apart once gave a rate that rounded to 0 fps and a NaN sample time (fuzz_gltf).
+    AnimScene s = rig(1.0);
+    s.clips[0].channels = {channel(1, AnimPath::Translation, AnimInterp::Linear, {0, 1000}, {0, 1, 0, 1000, 1, 0})};
+    EXPECT_EQ(clip_fps(s.clips[0], {}), 1.0);
+    EXPECT_EQ(clip_frames(s.clips[0], 1.0), 1001.0);
+    std::vector<Motion> m = scene_to_motions(s, {});
+    ASSERT_EQ(m.size(), 1u);
+    EXPECT_EQ(m[0].fps, 1.0);
+    EXPECT_EQ(m[0].frames(), 1001);
+    EXPECT_NEAR(m[0].root_position[500].x(), 500.0, 1e-9);
+    EXPECT_TRUE(sample_vec3(s.clips[0].channels[0], std::nan("")).isApprox(Vec3(0, 1, 0)));
+}
+
 TEST(GltfScene, BrokenChannelsAreParseErrorsNamingTheClip) {
     AnimScene s = rig(1.0);
     s.clips[0].channels[0].times = {0, 0};  // not increasing

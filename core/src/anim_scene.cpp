@@ -64,7 +64,7 @@ struct KeySpan {
 
 KeySpan find_span(const std::vector<double>& times, double t) {
     KeySpan s;
-    if (t <= times.front() || times.size() == 1) return s;
+    if (!(t > times.front()) || times.size() == 1) return s;  // also a NaN time: the first key
     if (t >= times.back()) { s.k = times.size() - 1; return s; }
     s.k = size_t(std::upper_bound(times.begin(), times.end(), t) - times.begin()) - 1;
     s.dt = times[s.k + 1] - times[s.k];
@@ -241,7 +241,9 @@ double clip_fps(const AnimClip& clip, const AnimSampleOptions& opt) {
     for (const AnimChannel& c : clip.channels)
         for (size_t k = 1; k < c.times.size(); ++k) step = std::min(step, c.times[k] - c.times[k - 1]);
     if (!(step < HUGE_VAL)) return 30.0;  // one pose: any rate
-    double fps = std::min(1.0 / step, 1000.0);  // keys closer than 1 ms are sampled at 1 kHz
+    // Keys closer than 1 ms are sampled at 1 kHz; keys farther apart than a second at 1 fps (a rate
+    // near zero would round to 0 below and make every sample time 0/0).
+    double fps = std::clamp(1.0 / step, 1.0, 1000.0);
     double whole = std::round(fps);
     return std::abs(fps - whole) < 0.01 ? whole : fps;
 }
