@@ -570,7 +570,13 @@ try {
   reportError(e);
 }
 try {
-  await worker.call('init');
+  const { runtime } = await worker.call('init');
+  status.wasm = runtime;  // {module, threads, isolated, cores, note}
+  $('threads').textContent = runtime.threads > 1 ? `WASM: ${runtime.threads} threads` : 'WASM: 1 thread';
+  if (runtime.note) {
+    $('threads').title = runtime.note;
+    messages.info(runtime.note);
+  }
   if (linked) applyLink(linked);
   if (linked?.data.startsWith('server:')) {  // the server's dataset: build and train there
     await serverCheck;

@@ -3,7 +3,6 @@
 // Long commands also post {id, progress: {...}} on the way. Commands run one at a time in order;
 // 'cancel' is handled at once and stops a training run between chunks. 'stats' counts what the
 // worker did (messages, timer wake-ups, milliseconds busy): an idle page makes it do nothing.
-import createMograph from './wasm/mograph.mjs';
 import { animCommands } from './anim-worker.js';
 
 let session = null;
@@ -11,15 +10,44 @@ let cancelRequested = false;
 let queue = Promise.resolve();
 const stats = { messages: 0, wakeups: 0, busyMs: 0 };
 
-// A module worker has no importScripts, so emscripten cannot tell it is in a worker: hand it the
-// binary ourselves instead of letting it guess how to fetch.
-const ready = fetch(new URL('./wasm/mograph.wasm', import.meta.url))
-  .then((r) => {
-    if (!r.ok) throw new Error(`wasm/mograph.wasm: HTTP ${r.status} (was the WASM module built?)`);
-    return r.arrayBuffer();
-  })
-  .then((wasmBinary) => createMograph({ wasmBinary }))
-  .then((Module) => {
+// Which module: the -pthread one (mograph-mt, grid tiles spread over the cores) needs
+// SharedArrayBuffer, which browsers give only to a cross-origin isolated page (COOP/COEP headers,
+// as mograph-server and the test server send). Otherwise the single-threaded module, and the page
+// says why. Both give the same bits.
+const cores = navigator.hardwareConcurrency || 1;
+const isolated = self.crossOriginIsolated === true && typeof SharedArrayBuffer === 'function';
+const threaded = isolated && cores > 1;
+const runtime = {
+  module: threaded ? 'mograph-mt' : 'mograph',
+  threads: threaded ? Math.min(8, cores) : 1,  // the grid's worker count (core: at most 8)
+  isolated,
+  cores,
+  note: threaded ? null
+    : isolated ? 'the browser computes on one thread: it reports one core'
+      : 'the browser computes on one thread: the page is not cross-origin isolated (serve it with the COOP/COEP headers that mograph-server sends)',
+};
+
+// Streaming compilation: the module compiles while its bytes arrive (and V8 caches the code).
+// A module worker has no importScripts, so emscripten cannot tell it is in a worker: we hand it
+// the instance ourselves instead of letting it guess how to fetch. Its failures reject `ready`.
+let failLoad;
+const loadFailed = new Promise((_, fail) => { failLoad = fail; });
+const wasmUrl = new URL(`./wasm/${runtime.module}.wasm`, import.meta.url);
+function instantiateWasm(imports, done) {
+  fetch(wasmUrl)
+    .then((r) => {
+      if (!r.ok) throw new Error(`wasm/${runtime.module}.wasm: HTTP ${r.status} (was the WASM module built?)`);
+      return WebAssembly.instantiateStreaming(r, imports);
+    })
+    .then(({ instance, module }) => done(instance, module), failLoad);
+  return {};  // exports arrive through done()
+}
+const ready = Promise.race([
+  // locateFile: the thread pool's script (mograph-mt.worker.js) lies beside the module, not here.
+  import(`./wasm/${runtime.module}.mjs`).then(({ default: create }) =>
+    create({ instantiateWasm, locateFile: (file) => new URL(`./wasm/${file}`, import.meta.url).href })),
+  loadFailed,
+]).then((Module) => {
   self.Module = Module;
   session = new Module.Session();
 });
@@ -58,7 +86,7 @@ function throttled(progress, ms = 100) {
 
 const commands = {
   async init() {
-    return { motions: check(session.motions()) };
+    return { motions: check(session.motions()), runtime };
   },
   async loadWalker() {
     return check(session.loadWalker());

@@ -14,12 +14,13 @@ const MIME = {
   '.svg': 'image/svg+xml', '.bvh': 'text/plain; charset=utf-8', '.txt': 'text/plain; charset=utf-8',
 };
 
-export function startStaticServer(root, port = 0, host = '127.0.0.1') {
+// isolated: false leaves out COOP/COEP, as a plain static host would (the page then runs the
+// single-threaded module and says so).
+export function startStaticServer(root, port = 0, host = '127.0.0.1', { isolated = true } = {}) {
   const base = resolve(root);
   const server = createServer(async (req, res) => {
     const headers = {
-      'Cross-Origin-Opener-Policy': 'same-origin',
-      'Cross-Origin-Embedder-Policy': 'require-corp',
+      ...(isolated ? { 'Cross-Origin-Opener-Policy': 'same-origin', 'Cross-Origin-Embedder-Policy': 'require-corp' } : {}),
       'Cache-Control': 'no-cache',
     };
     try {
