@@ -6,6 +6,9 @@
 // and prints load / floor, the parse rate in MB/s and the page faults of one load (a loader that
 // grows its arrays frame by frame faults on every reallocation).
 // Groups: CMU subject 16 (16.asf + its 10 AMC walks) and the six CMU BVH files.
+// Then the graph files in `mograph train`'s run: subject 16's graph (default parameters) written
+// and read as JSON and as binary (best of N), against one default training run (exp1, paper mode)
+// on it, as the share of train's time that goes to loading the graph.
 // Usage: bench_load [DATA_DIR (default $MOGRAPH_DATA_DIR or ../shared/mocap)] [runs (default 9)]
 #include <algorithm>
 #include <chrono>
@@ -22,8 +25,14 @@
 
 #include "mograph/asf_amc.hpp"
 #include "mograph/bvh.hpp"
+#include "mograph/environment.hpp"
 #include "mograph/error.hpp"
 #include "mograph/file_io.hpp"
+#include "mograph/graph_build.hpp"
+#include "mograph/graph_io.hpp"
+#include "mograph/motion_io.hpp"
+#include "mograph/q_learning.hpp"
+#include "mograph/schedule.hpp"
 
 using namespace mograph;
 using Clock = std::chrono::steady_clock;
@@ -115,6 +124,32 @@ void report(const Group& g, bool asf_amc, int runs) {
                 faults);
 }
 
+// Graph I/O against training: what share of `mograph train GRAPH` goes to reading GRAPH.
+void report_graph_io(const Group& g, int runs) {
+    const MotionGraph graph = build_motion_graph(load_motions(g.paths), GraphParams{});
+    const std::string json = graph_to_json(graph), bin = graph_to_binary(graph);
+    double write_json = 1e300, write_bin = 1e300, read_json = 1e300, read_bin = 1e300;
+    for (int r = 0; r < runs; ++r) {
+        write_json = std::min(write_json, time_of([&] { g_sink = g_sink + graph_to_json(graph).size(); }));
+        write_bin = std::min(write_bin, time_of([&] { g_sink = g_sink + graph_to_binary(graph).size(); }));
+        read_json = std::min(read_json, time_of([&] { g_sink = g_sink + size_t(graph_from_bytes(json, "g.json").node_count()); }));
+        read_bin = std::min(read_bin, time_of([&] { g_sink = g_sink + size_t(graph_from_bytes(bin, "g.bin").node_count()); }));
+    }
+    const double train = time_of([&] {
+        Environment env(graph, EnvOptions{});
+        QLearner learner(env, training_preset("exp1"), QParams{});
+        learner.train();
+        g_sink = g_sink + size_t(learner.episodes_done());
+    });
+    std::printf("[%s graph] %d nodes, %d edges: JSON %.2f MB written %.1f ms, read %.1f ms; binary %.2f MB written "
+                "%.1f ms, read %.1f ms (JSON read / binary read = %.1fx)\n",
+                g.name, graph.node_count(), graph.edge_count(), json.size() / 1e6, write_json * 1e3, read_json * 1e3,
+                bin.size() / 1e6, write_bin * 1e3, read_bin * 1e3, read_json / read_bin);
+    std::printf("[train exp1 on it] training %.1f ms; loading the graph is %.1f %% of train's time from JSON, "
+                "%.1f %% from binary\n",
+                train * 1e3, 100 * read_json / (read_json + train), 100 * read_bin / (read_bin + train));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -137,5 +172,11 @@ int main(int argc, char** argv) {
     std::printf("bench_load: %s, best of %d runs each\n", dir.c_str(), runs);
     report(amc, true, runs);
     report(bvh, false, runs);
+    try {
+        report_graph_io(amc, runs);
+    } catch (const InputError& e) {
+        std::fprintf(stderr, "bench_load: %s\n", e.what());
+        return 2;
+    }
     return 0;
 }
