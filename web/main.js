@@ -61,7 +61,12 @@ trainRows.setRows(PRESETS['exp1']);
 replayRows.setRows([[150, '+x']]);
 const compare = new ComparePanel($('compare-panel'), status.compare);
 
-const worker = new WorkerClient(new URL('./worker.js', import.meta.url));
+// ?threads=auto: the threaded WASM module when the page is cross-origin isolated (worker.js). Not
+// the default yet: in that module a C++ exception loses its type (emscripten 3.1.6, -pthread with
+// wasm exceptions), so a bad file's message would read "unknown error" instead of naming the line.
+const workerUrl = new URL('./worker.js', import.meta.url);
+if (new URLSearchParams(location.search).get('threads') === 'auto') workerUrl.searchParams.set('threads', 'auto');
+const worker = new WorkerClient(workerUrl);
 worker.onFatal = (e) => { status.error = e.message; reportError(e); setStatus('the WASM module failed'); };
 
 // One long job at a time from the buttons (the worker queues anyway); this keeps buttons honest.

@@ -14,15 +14,17 @@ const stats = { messages: 0, wakeups: 0, busyMs: 0 };
 // SharedArrayBuffer, which browsers give only to a cross-origin isolated page (COOP/COEP headers,
 // as mograph-server and the test server send). Otherwise the single-threaded module, and the page
 // says why. Both give the same bits.
+// Opt-in for now (page URL ?threads=auto, see main.js): typed C++ exceptions are lost there.
 const cores = navigator.hardwareConcurrency || 1;
 const isolated = self.crossOriginIsolated === true && typeof SharedArrayBuffer === 'function';
-const threaded = isolated && cores > 1;
+const wanted = new URL(import.meta.url).searchParams.get('threads') === 'auto';
+const threaded = wanted && isolated && cores > 1;
 const runtime = {
   module: threaded ? 'mograph-mt' : 'mograph',
   threads: threaded ? Math.min(8, cores) : 1,  // the grid's worker count (core: at most 8)
   isolated,
   cores,
-  note: threaded ? null
+  note: threaded || !wanted ? null
     : isolated ? 'the browser computes on one thread: it reports one core'
       : 'the browser computes on one thread: the page is not cross-origin isolated (serve it with the COOP/COEP headers that mograph-server sends)',
 };

@@ -1,7 +1,8 @@
-// The page picks its WASM module by cross-origin isolation (issue 12): served with COOP/COEP it
-// runs the -pthread module on navigator.hardwareConcurrency threads (at most 8); served without,
-// the single-threaded module, and it says so in the page. Both train the same walker graph to the
-// same Q-table hash (threads never change the bits).
+// With ?threads=auto the page picks its WASM module by cross-origin isolation (issue 12): served
+// with COOP/COEP it runs the -pthread module on navigator.hardwareConcurrency threads (at most 8);
+// served without, the single-threaded module, and it says so in the page. Both train the same
+// walker graph to the same Q-table hash (threads never change the bits). Without the parameter
+// the page runs the single-threaded module (the default, see web/main.js) and says nothing.
 import { test, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { resolve } from 'node:path';
@@ -17,21 +18,22 @@ after(async () => {
 });
 
 // Opens the page from a server with or without isolation, trains exp 1 for 1000 episodes.
-async function run(isolated) {
+async function run(isolated, query = '?threads=auto') {
   const { server, url } = await startStaticServer(resolve(repoRoot, 'web'), 0, '127.0.0.1', { isolated });
   servers.push(server);
   browser ??= await launch();
   const page = await browser.newPage();
   const errors = [];
   page.on('pageerror', (e) => errors.push(e.message));
-  await page.goto(url);
+  await page.goto(url + query);
   await page.waitForFunction(() => window.appStatus?.ready || window.appStatus?.error, null, { timeout: 90000 });
+  const messages = await page.textContent('#messages');  // before info messages time out
   await page.click('[data-preset="exp1"]');
   await page.fill('#train-rows tr:first-child input[type=number]', '1000');
   await page.click('#train-button');
   await page.waitForFunction(() => window.appStatus.training && !window.appStatus.training.running && !window.appStatus.busy, null, { timeout: 120000 });
   const s = await page.evaluate(() => JSON.parse(JSON.stringify(window.appStatus)));
-  const shown = { threads: await page.textContent('#threads'), messages: await page.textContent('#messages') };
+  const shown = { threads: await page.textContent('#threads'), messages };
   const cores = await page.evaluate(() => navigator.hardwareConcurrency);
   await page.close();
   assert.equal(s.error, null, `fatal error: ${s.error}`);
@@ -66,4 +68,13 @@ test('served without isolation, the page falls back to one thread and says why',
   const counts = (g) => ({ nodes: g.node_count, edges: g.edge_count, transitions: g.transition_count });
   assert.deepEqual(counts(s.graph), counts(isolatedRun.s.graph));
   console.log(`# plain page: ${s.wasm.module}, q hash ${s.hash} (same as threaded)`);
+});
+
+test('without ?threads=auto the page runs the single-threaded module and says nothing of it', async () => {
+  const { s, shown } = await run(true, '');
+  assert.equal(s.wasm.module, 'mograph');
+  assert.equal(s.wasm.note, null);
+  assert.equal(shown.threads, 'WASM: 1 thread');
+  assert.doesNotMatch(shown.messages, /one thread/);
+  assert.equal(s.hash, isolatedRun.s.hash);
 });
