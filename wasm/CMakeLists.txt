@@ -27,6 +27,10 @@ add_custom_command(TARGET mograph_wasm POST_BUILD
 # grid spreads its tiles over min(8, navigator.hardwareConcurrency) workers, pre-started in a pool so
 # that blocking joins work; the page must be cross-origin isolated (COOP/COEP) to run it.
 option(MOGRAPH_WASM_THREADS "also build the -pthread module mograph-mt" ON)
+# Emscripten 3.1.6's -pthread libraries with wasm exceptions catch no typed exception (a throw
+# reaches only catch (...), so every error would read "unknown error"); its JS-based exceptions
+# catch them. Errors are rare and the hot loops have no landing pads, so this costs little.
+set(MOGRAPH_WASM_MT_EH -fexceptions)
 if(MOGRAPH_WASM_THREADS)
   add_library(mograph_core_mt STATIC ${MOGRAPH_CORE_SOURCES})
   target_include_directories(mograph_core_mt PUBLIC ${CMAKE_SOURCE_DIR}/core/include)
@@ -37,14 +41,14 @@ if(MOGRAPH_WASM_THREADS)
     target_include_directories(mograph_core_mt SYSTEM PRIVATE ${CMAKE_BINARY_DIR}/tinygltf-include)
     target_compile_definitions(mograph_core_mt PUBLIC MOGRAPH_HAVE_GLTF)
   endif()
-  target_compile_options(mograph_core_mt PRIVATE -Wall -Wextra ${MOGRAPH_WASM_EH} -pthread)
+  target_compile_options(mograph_core_mt PRIVATE -Wall -Wextra ${MOGRAPH_WASM_MT_EH} -pthread)
   set_source_files_properties(${CMAKE_SOURCE_DIR}/core/src/grid_kernel_wasm.cpp
     PROPERTIES COMPILE_OPTIONS "${MOGRAPH_KERNEL_FLAGS}")
   set(MOGRAPH_POOL "typeof navigator!='undefined'&&navigator.hardwareConcurrency?Math.min(8,navigator.hardwareConcurrency):typeof require=='function'?Math.min(8,require('os').cpus().length):4")
   add_executable(mograph_wasm_mt bindings.cpp)
   target_link_libraries(mograph_wasm_mt PRIVATE mograph_core_mt)
-  target_compile_options(mograph_wasm_mt PRIVATE ${MOGRAPH_WASM_EH} -Wall -Wextra -pthread)
-  target_link_options(mograph_wasm_mt PRIVATE ${MOGRAPH_WASM_EH} --bind -O3 -pthread
+  target_compile_options(mograph_wasm_mt PRIVATE ${MOGRAPH_WASM_MT_EH} -Wall -Wextra -pthread)
+  target_link_options(mograph_wasm_mt PRIVATE ${MOGRAPH_WASM_MT_EH} --bind -O3 -pthread
     "-sPTHREAD_POOL_SIZE=${MOGRAPH_POOL}"
     -sMODULARIZE=1 -sEXPORT_ES6=1 -sEXPORT_NAME=createMograph
     -sENVIRONMENT=web,worker,node -sALLOW_MEMORY_GROWTH=1 -sMAXIMUM_MEMORY=2GB

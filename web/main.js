@@ -61,11 +61,10 @@ trainRows.setRows(PRESETS['exp1']);
 replayRows.setRows([[150, '+x']]);
 const compare = new ComparePanel($('compare-panel'), status.compare);
 
-// ?threads=auto: the threaded WASM module when the page is cross-origin isolated (worker.js). Not
-// the default yet: in that module a C++ exception loses its type (emscripten 3.1.6, -pthread with
-// wasm exceptions), so a bad file's message would read "unknown error" instead of naming the line.
+// The worker picks the threaded WASM module when the page is cross-origin isolated (worker.js);
+// ?threads=1 asks for the single-threaded one (to compare, or on a machine short of memory).
 const workerUrl = new URL('./worker.js', import.meta.url);
-if (new URLSearchParams(location.search).get('threads') === 'auto') workerUrl.searchParams.set('threads', 'auto');
+if (new URLSearchParams(location.search).get('threads') === '1') workerUrl.searchParams.set('threads', '1');
 const worker = new WorkerClient(workerUrl);
 worker.onFatal = (e) => { status.error = e.message; reportError(e); setStatus('the WASM module failed'); };
 

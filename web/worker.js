@@ -14,10 +14,9 @@ const stats = { messages: 0, wakeups: 0, busyMs: 0 };
 // SharedArrayBuffer, which browsers give only to a cross-origin isolated page (COOP/COEP headers,
 // as mograph-server and the test server send). Otherwise the single-threaded module, and the page
 // says why. Both give the same bits.
-// Opt-in for now (page URL ?threads=auto, see main.js): typed C++ exceptions are lost there.
 const cores = navigator.hardwareConcurrency || 1;
 const isolated = self.crossOriginIsolated === true && typeof SharedArrayBuffer === 'function';
-const wanted = new URL(import.meta.url).searchParams.get('threads') === 'auto';
+const wanted = new URL(import.meta.url).searchParams.get('threads') !== '1';  // page URL ?threads=1: one
 const threaded = wanted && isolated && cores > 1;
 const runtime = {
   module: threaded ? 'mograph-mt' : 'mograph',

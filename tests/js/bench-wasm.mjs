@@ -1,5 +1,6 @@
 // Time to build the motion graph and train 10000 episodes (exp 1, paper mode): WASM (node, the
-// same module the page runs in its worker) against the native CLI, on the same data.
+// same modules the page runs in its worker: single-threaded and mograph-mt) against the native
+// CLI, on the same data.
 //   node tests/js/bench-wasm.mjs [path/to/mograph]
 // Prints one line per data set and the ratio WASM / native. It asserts nothing (timings vary).
 import { execFileSync } from 'node:child_process';
@@ -10,7 +11,9 @@ import { loadWasm, ok, dataDir, repoRoot } from './load-wasm.mjs';
 
 const cli = process.argv[2] ?? process.env.MOGRAPH_CLI ?? resolve(repoRoot, 'build/release/mograph');
 if (!existsSync(cli)) throw new Error(`native CLI not found: ${cli}`);
-const M = await loadWasm();
+const modules = [{ name: 'WASM', M: await loadWasm() }];
+const mtUrl = new URL('../../web/wasm/mograph-mt.mjs', import.meta.url);
+if (existsSync(mtUrl)) modules.push({ name: 'WASM mt', M: await loadWasm(mtUrl) });
 const dir = mkdtempSync(join(tmpdir(), 'mograph-bench-'));
 
 const sets = [{ name: 'walker (601 frames)', files: [] }];
@@ -36,22 +39,25 @@ for (const set of sets) {
     return tBuild + tTrain;
   });
   // WASM: load (not timed), build + train timed.
-  const wasm = runs(4, () => {
-    const s = new M.Session();
-    if (set.files.length) {
-      for (const f of set.files) s.addFile(f.split('/').pop(), readFileSync(f));
-      ok(s.loadStaged(''));
-    } else ok(s.loadWalker());
-    const t0 = performance.now();
-    ok(s.buildGraph('{}', null));
-    ok(s.startTraining(JSON.stringify({ schedule: 'exp1', seed: 1 })));
-    while (!ok(s.trainChunk(250)).finished);
-    const t = (performance.now() - t0) / 1000;
-    s.delete();
-    return t;
-  });
-  console.log(`${set.name}: native ${native.best.toFixed(3)} s (graph stages without file loading + training; best of 3); ` +
-    `WASM first run ${wasm.first.toFixed(3)} s (${(wasm.first / native.best).toFixed(1)}x), ` +
-    `best of 4 ${wasm.best.toFixed(3)} s (${(wasm.best / native.best).toFixed(1)}x)`);
+  for (const { name, M } of modules) {
+    const wasm = runs(4, () => {
+      const s = new M.Session();
+      if (set.files.length) {
+        for (const f of set.files) s.addFile(f.split('/').pop(), readFileSync(f));
+        ok(s.loadStaged(''));
+      } else ok(s.loadWalker());
+      const t0 = performance.now();
+      ok(s.buildGraph('{}', null));
+      ok(s.startTraining(JSON.stringify({ schedule: 'exp1', seed: 1 })));
+      while (!ok(s.trainChunk(250)).finished);
+      const t = (performance.now() - t0) / 1000;
+      s.delete();
+      return t;
+    });
+    console.log(`${set.name}: native ${native.best.toFixed(3)} s (graph stages without file loading + training; best of 3); ` +
+      `${name} first run ${wasm.first.toFixed(3)} s (${(wasm.first / native.best).toFixed(1)}x), ` +
+      `best of 4 ${wasm.best.toFixed(3)} s (${(wasm.best / native.best).toFixed(1)}x)`);
+  }
 }
 rmSync(dir, { recursive: true, force: true });
+for (const { M } of modules) M.PThread?.terminateAllThreads();

@@ -102,3 +102,24 @@ for (const name of ['01_01', '135_02', '85_02', '85_12'])
     const f = mocap(t, `cmu/c3d/${name}.c3d`);
     if (f) expectSameBits(t, [f]);
   });
+
+// Errors keep their type in both modules: a malformed file names its line, not "unknown error"
+// (emscripten 3.1.6's -pthread build with wasm exceptions caught only catch (...)).
+test('both modules name the file and line of a malformed file', () => {
+  const bad = new TextEncoder().encode('HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 zero\n  CHANNELS 6 Xposition\n');
+  assert.ok(threaded, `threaded module missing: ${mtUrl.pathname} (MOGRAPH_WASM_THREADS)`);
+  for (const [name, M] of [['single-threaded', single], ['threaded', threaded]]) {
+    const s = new M.Session();
+    try {
+      s.addFile('broken.bvh', bad);
+      const r = s.loadStaged('');
+      assert.equal(typeof r.error, 'string', `${name}: no error for a malformed file`);
+      assert.match(r.error, /^broken\.bvh:4: OFFSET: expected a number, got 'zero'/, `${name}: ${r.error}`);
+      const g = s.buildGraph(JSON.stringify({ window_seconds: -1 }), null);
+      assert.equal(typeof g.error, 'string', `${name}: no error for a negative window`);
+      assert.notEqual(g.error, 'unknown error', `${name}: the error lost its message`);
+    } finally {
+      s.delete();
+    }
+  }
+});

@@ -1,8 +1,8 @@
-// With ?threads=auto the page picks its WASM module by cross-origin isolation (issue 12): served
-// with COOP/COEP it runs the -pthread module on navigator.hardwareConcurrency threads (at most 8);
-// served without, the single-threaded module, and it says so in the page. Both train the same
-// walker graph to the same Q-table hash (threads never change the bits). Without the parameter
-// the page runs the single-threaded module (the default, see web/main.js) and says nothing.
+// The page picks its WASM module by cross-origin isolation (issue 12): served with COOP/COEP it
+// runs the -pthread module on navigator.hardwareConcurrency threads (at most 8); served without,
+// the single-threaded module, and it says so in the page. ?threads=1 asks for the single-threaded
+// module (no message). All train the same walker graph to the same Q-table hash (threads never
+// change the bits).
 import { test, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { resolve } from 'node:path';
@@ -18,7 +18,7 @@ after(async () => {
 });
 
 // Opens the page from a server with or without isolation, trains exp 1 for 1000 episodes.
-async function run(isolated, query = '?threads=auto') {
+async function run(isolated, query = '') {
   const { server, url } = await startStaticServer(resolve(repoRoot, 'web'), 0, '127.0.0.1', { isolated });
   servers.push(server);
   browser ??= await launch();
@@ -70,8 +70,8 @@ test('served without isolation, the page falls back to one thread and says why',
   console.log(`# plain page: ${s.wasm.module}, q hash ${s.hash} (same as threaded)`);
 });
 
-test('without ?threads=auto the page runs the single-threaded module and says nothing of it', async () => {
-  const { s, shown } = await run(true, '');
+test('with ?threads=1 an isolated page runs the single-threaded module and says nothing of it', async () => {
+  const { s, shown } = await run(true, '?threads=1');
   assert.equal(s.wasm.module, 'mograph');
   assert.equal(s.wasm.note, null);
   assert.equal(shown.threads, 'WASM: 1 thread');
