@@ -107,7 +107,11 @@ if(MOGRAPH_HAVE_GLTF)
   target_compile_definitions(mograph_core PUBLIC MOGRAPH_HAVE_GLTF)
 endif()
 if(MOGRAPH_HAVE_FBX)
-  target_link_libraries(mograph_core PRIVATE assimp::assimp)
+  # Not linked: core/src/fbx_read.cpp loads assimp on the first FBX (it would add about 5 ms of
+  # dynamic linking to every run of the CLI). Its headers, and the library's name to load.
+  target_include_directories(mograph_core SYSTEM PRIVATE $<TARGET_PROPERTY:assimp::assimp,INTERFACE_INCLUDE_DIRECTORIES>)
+  target_compile_definitions(mograph_core PRIVATE "MOGRAPH_ASSIMP_SONAME=\"$<TARGET_SONAME_FILE_NAME:assimp::assimp>\"")
+  target_link_libraries(mograph_core PRIVATE ${CMAKE_DL_LIBS})
   target_compile_definitions(mograph_core PUBLIC MOGRAPH_HAVE_FBX)
 endif()
 

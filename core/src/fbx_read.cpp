@@ -3,10 +3,13 @@
 // and the file's unit and axes from its GlobalSettings metadata.
 #include "mograph/fbx.hpp"
 
-#include <assimp/Importer.hpp>
+#include <assimp/cimport.h>
 #include <assimp/config.h>
 #include <assimp/scene.h>
+#include <dlfcn.h>
 #include <map>
+#include <memory>
+#include <mutex>
 
 #include "mograph/anim_import.hpp"
 #include "mograph/error.hpp"
@@ -16,21 +19,75 @@ namespace mograph {
 
 namespace {
 
-const aiScene* read_scene(Assimp::Importer& imp, std::string_view b, const std::string& name) {
+// assimp is loaded on the first FBX, through its C API: linked in, its library and what it pulls
+// in cost every run of the CLI about 5 ms of dynamic linking, whether it reads an FBX or not.
+// The types come from assimp's own header (decltype needs no symbol).
+struct Assimp {
+    decltype(&aiCreatePropertyStore) create_store = nullptr;
+    decltype(&aiReleasePropertyStore) release_store = nullptr;
+    decltype(&aiSetImportPropertyInteger) set_integer = nullptr;
+    decltype(&aiImportFileFromMemoryWithProperties) import = nullptr;
+    decltype(&aiReleaseImport) release = nullptr;
+    decltype(&aiGetErrorString) error = nullptr;
+    std::string why_not;  // empty when loaded
+    std::mutex mu;        // aiGetErrorString is one global: one import at a time
+};
+
+void load_assimp(Assimp& a) {
+    void* lib = nullptr;
+    std::string tried;
+    for (const char* so : {MOGRAPH_ASSIMP_SONAME, "libassimp.so"}) {
+        if ((lib = dlopen(so, RTLD_NOW | RTLD_LOCAL))) break;
+        tried += std::string(tried.empty() ? "" : "; ") + dlerror();
+    }
+    if (!lib) {
+        a.why_not = "assimp could not be loaded (" + tried + ")";
+        return;
+    }
+    auto get = [&](auto& fn, const char* sym) {
+        fn = reinterpret_cast<std::remove_reference_t<decltype(fn)>>(dlsym(lib, sym));
+        if (!fn && a.why_not.empty()) a.why_not = std::string("assimp has no ") + sym;
+    };
+    get(a.create_store, "aiCreatePropertyStore");
+    get(a.release_store, "aiReleasePropertyStore");
+    get(a.set_integer, "aiSetImportPropertyInteger");
+    get(a.import, "aiImportFileFromMemoryWithProperties");
+    get(a.release, "aiReleaseImport");
+    get(a.error, "aiGetErrorString");
+}
+
+Assimp& assimp() {
+    static Assimp a;
+    static std::once_flag once;
+    std::call_once(once, [] { load_assimp(a); });
+    return a;
+}
+
+struct SceneRelease {
+    void operator()(const aiScene* sc) const { assimp().release(sc); }
+};
+using ScenePtr = std::unique_ptr<const aiScene, SceneRelease>;
+
+ScenePtr read_scene(std::string_view b, const std::string& name) {
     if (!looks_like_fbx(b)) throw ParseError(name, 0, 0, "not an FBX file (no 'Kaydara FBX Binary' header and no FBXHeaderExtension)");
-    imp.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);  // one node per FBX model
-    imp.SetPropertyBool(AI_CONFIG_IMPORT_FBX_READ_MATERIALS, false);
-    imp.SetPropertyBool(AI_CONFIG_IMPORT_FBX_READ_TEXTURES, false);
-    imp.SetPropertyBool(AI_CONFIG_IMPORT_FBX_READ_CAMERAS, false);
-    imp.SetPropertyBool(AI_CONFIG_IMPORT_FBX_READ_LIGHTS, false);
-    const aiScene* sc = nullptr;
+    Assimp& ai = assimp();
+    if (!ai.why_not.empty()) throw InputError(name + ": FBX: " + ai.why_not);
+    if (b.size() > 0xffffffffu) throw ParseError(name, 0, "FBX: larger than 4 GB");
+    std::lock_guard<std::mutex> lock(ai.mu);
+    std::unique_ptr<aiPropertyStore, decltype(ai.release_store)> props(ai.create_store(), ai.release_store);
+    ai.set_integer(props.get(), AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, 0);  // one node per FBX model
+    ai.set_integer(props.get(), AI_CONFIG_IMPORT_FBX_READ_MATERIALS, 0);
+    ai.set_integer(props.get(), AI_CONFIG_IMPORT_FBX_READ_TEXTURES, 0);
+    ai.set_integer(props.get(), AI_CONFIG_IMPORT_FBX_READ_CAMERAS, 0);
+    ai.set_integer(props.get(), AI_CONFIG_IMPORT_FBX_READ_LIGHTS, 0);
+    ScenePtr sc;
     try {
-        sc = imp.ReadFileFromMemory(b.data(), b.size(), 0, "fbx");
+        sc.reset(ai.import(b.data(), unsigned(b.size()), 0, "fbx", props.get()));
     } catch (const std::exception& e) {
         throw ParseError(name, 0, std::string("FBX: ") + e.what());
     }
     if (!sc || !sc->mRootNode) {
-        std::string why = imp.GetErrorString();
+        std::string why = ai.error();
         const std::string magic = "$$$___magic___$$$.fbx";  // assimp's name for memory input
         for (size_t at; (at = why.find(magic)) != std::string::npos;) why.replace(at, magic.size(), name);
         throw ParseError(name, 0, "FBX: " + (why.empty() ? std::string("assimp could not read it") : why));
@@ -146,8 +203,8 @@ void units_and_axes(const aiScene* sc, AnimScene& s) {
 }  // namespace
 
 AnimScene read_fbx(std::string_view bytes, const std::string& name) {
-    Assimp::Importer imp;
-    const aiScene* sc = read_scene(imp, bytes, name);
+    const ScenePtr scene = read_scene(bytes, name);
+    const aiScene* sc = scene.get();
     AnimScene s;
     s.name = name;
     s.format = "fbx";
