@@ -1,0 +1,66 @@
+// A cold start in Chromium against the native CLI: a fresh browser opens the page, which builds
+// the walker's graph at start (the module's first call), then trains exp 1 for 10000 episodes (its
+// first training run). Native: the CLI's own stage timings for the same build and training (no
+// process start or file writing). Prints the page's figures per run and the ratio; asserts
+// nothing (timings vary).
+//   node tests/js/bench-cold-browser.mjs [runs (default 3)]
+import { execFileSync } from 'node:child_process';
+import { existsSync, mkdtempSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join, resolve } from 'node:path';
+import { launch } from './browser.mjs';
+import { repoRoot } from './load-wasm.mjs';
+import { startStaticServer } from './static-server.mjs';
+
+const runs = Number(process.argv[2] ?? 3);
+const cli = process.env.MOGRAPH_CLI ?? resolve(repoRoot, 'build/release/mograph');
+if (!existsSync(cli)) throw new Error(`native CLI not found: ${cli}`);
+
+function nativeSeconds() {
+  const dir = mkdtempSync(join(tmpdir(), 'mograph-cold-'));
+  try {
+    const built = execFileSync(cli, ['graph', 'build', '-o', join(dir, 'g.bin')], { encoding: 'utf8' });
+    const stages = [...built.match(/^time: (.*)$/m)[1].matchAll(/(\w+) ([0-9.]+) s/g)];
+    const build = stages.filter(([, n]) => n !== 'load').reduce((a, [, , t]) => a + Number(t), 0);
+    const out = execFileSync(cli, ['train', join(dir, 'g.bin'), '--preset', 'exp1', '--seed', '1', '-q', '-o', join(dir, 'p.json')], { encoding: 'utf8' });
+    return { build, train: Number(out.match(/ in ([0-9.]+) s:/)[1]) };
+  } finally {
+    rmSync(dir, { recursive: true, force: true });
+  }
+}
+
+async function pageRun(url) {
+  const browser = await launch();  // a fresh browser: nothing compiled or cached yet
+  try {
+    const page = await browser.newPage();
+    const t0 = Date.now();
+    await page.goto(url);
+    await page.waitForFunction(() => window.appStatus?.ready || window.appStatus?.error, null, { timeout: 120000 });
+    const ready = (Date.now() - t0) / 1000;
+    await page.click('[data-preset="exp1"]');
+    await page.fill('#train-rows tr:first-child input[type=number]', '10000');
+    await page.click('#train-button');
+    await page.waitForFunction(() => window.appStatus.training && !window.appStatus.training.running && !window.appStatus.busy, null, { timeout: 120000 });
+    const s = await page.evaluate(() => JSON.parse(JSON.stringify(window.appStatus)));
+    if (s.error || s.errors) throw new Error(`page error: ${s.error ?? s.lastError}`);
+    return { ready, build: s.graph.seconds, train: s.training.seconds, module: s.wasm.module, threads: s.wasm.threads };
+  } finally {
+    await browser.close();
+  }
+}
+
+const native = [0, 1, 2].map(nativeSeconds).reduce((a, b) => (a.build + a.train <= b.build + b.train ? a : b));
+console.log(`native CLI (best of 3): build ${(native.build * 1e3).toFixed(0)} ms + train 10000 episodes ${(native.train * 1e3).toFixed(0)} ms`);
+const { server, url } = await startStaticServer(resolve(repoRoot, 'web'));
+try {
+  for (const query of ['', '?threads=1']) {
+    for (let r = 0; r < runs; r++) {
+      const p = await pageRun(url + query);
+      const total = p.build + p.train, nat = native.build + native.train;
+      console.log(`Chromium ${p.module} (${p.threads} thread(s)), fresh browser ${r + 1}: page ready ${p.ready.toFixed(2)} s; ` +
+        `first build ${(p.build * 1e3).toFixed(0)} ms + first training ${(p.train * 1e3).toFixed(0)} ms = ${(total / nat).toFixed(1)}x native`);
+    }
+  }
+} finally {
+  server.close();
+}
