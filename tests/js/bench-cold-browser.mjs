@@ -4,30 +4,16 @@
 // process start or file writing). Prints the page's figures per run and the ratio; asserts
 // nothing (timings vary).
 //   node tests/js/bench-cold-browser.mjs [runs (default 3)]
-import { execFileSync } from 'node:child_process';
-import { existsSync, mkdtempSync, rmSync } from 'node:fs';
-import { tmpdir } from 'node:os';
-import { join, resolve } from 'node:path';
+import { existsSync } from 'node:fs';
+import { resolve } from 'node:path';
 import { launch } from './browser.mjs';
 import { repoRoot } from './load-wasm.mjs';
+import { nativeBuildAndTrain } from './native-cli.mjs';
 import { startStaticServer } from './static-server.mjs';
 
 const runs = Number(process.argv[2] ?? 3);
 const cli = process.env.MOGRAPH_CLI ?? resolve(repoRoot, 'build/release/mograph');
 if (!existsSync(cli)) throw new Error(`native CLI not found: ${cli}`);
-
-function nativeSeconds() {
-  const dir = mkdtempSync(join(tmpdir(), 'mograph-cold-'));
-  try {
-    const built = execFileSync(cli, ['graph', 'build', '-o', join(dir, 'g.bin')], { encoding: 'utf8' });
-    const stages = [...built.match(/^time: (.*)$/m)[1].matchAll(/(\w+) ([0-9.]+) s/g)];
-    const build = stages.filter(([, n]) => n !== 'load').reduce((a, [, , t]) => a + Number(t), 0);
-    const out = execFileSync(cli, ['train', join(dir, 'g.bin'), '--preset', 'exp1', '--seed', '1', '-q', '-o', join(dir, 'p.json')], { encoding: 'utf8' });
-    return { build, train: Number(out.match(/ in ([0-9.]+) s:/)[1]) };
-  } finally {
-    rmSync(dir, { recursive: true, force: true });
-  }
-}
 
 async function pageRun(url) {
   const browser = await launch();  // a fresh browser: nothing compiled or cached yet
@@ -49,7 +35,7 @@ async function pageRun(url) {
   }
 }
 
-const native = [0, 1, 2].map(nativeSeconds).reduce((a, b) => (a.build + a.train <= b.build + b.train ? a : b));
+const native = [0, 1, 2].map(() => nativeBuildAndTrain(cli)).reduce((a, b) => (a.build + a.train <= b.build + b.train ? a : b));
 console.log(`native CLI (best of 3): build ${(native.build * 1e3).toFixed(0)} ms + train 10000 episodes ${(native.train * 1e3).toFixed(0)} ms`);
 const { server, url } = await startStaticServer(resolve(repoRoot, 'web'));
 try {

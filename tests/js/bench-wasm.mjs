@@ -3,18 +3,16 @@
 // CLI, on the same data.
 //   node tests/js/bench-wasm.mjs [path/to/mograph]
 // Prints one line per data set and the ratio WASM / native. It asserts nothing (timings vary).
-import { execFileSync } from 'node:child_process';
-import { existsSync, mkdtempSync, readFileSync, readdirSync, rmSync } from 'node:fs';
-import { tmpdir } from 'node:os';
+import { existsSync, readFileSync, readdirSync } from 'node:fs';
 import { join, resolve } from 'node:path';
 import { loadWasm, ok, dataDir, repoRoot } from './load-wasm.mjs';
+import { nativeBuildAndTrain } from './native-cli.mjs';
 
 const cli = process.argv[2] ?? process.env.MOGRAPH_CLI ?? resolve(repoRoot, 'build/release/mograph');
 if (!existsSync(cli)) throw new Error(`native CLI not found: ${cli}`);
 const modules = [{ name: 'WASM', M: await loadWasm() }];
 const mtUrl = new URL('../../web/wasm/mograph-mt.mjs', import.meta.url);
 if (existsSync(mtUrl)) modules.push({ name: 'WASM mt', M: await loadWasm(mtUrl) });
-const dir = mkdtempSync(join(tmpdir(), 'mograph-bench-'));
 
 const sets = [{ name: 'walker (601 frames)', files: [] }];
 const amcDir = join(dataDir, 'cmu/asf_amc');
@@ -27,17 +25,7 @@ if (existsSync(amcDir)) {
 // later, so the first run (what a page sees once) is slower than the later ones.
 const runs = (n, f) => { const t = []; for (let i = 0; i < n; i++) t.push(f()); return { first: t[0], best: Math.min(...t) }; };
 for (const set of sets) {
-  // Native: the CLI's own stage timings (no process start or file writing counted).
-  const graph = join(dir, 'g.bin');
-  const native = runs(3, () => {
-    const built = execFileSync(cli, ['graph', 'build', ...(set.files.length ? set.files : ['--walker']), '-o', graph], { encoding: 'utf8' });
-    // "time: resample 0.00 s, points 0.00 s, grid 0.04 s, edges 0.00 s, scc 0.00 s, load 0.00 s"
-    const stages = [...built.match(/^time: (.*)$/m)[1].matchAll(/(\w+) ([0-9.]+) s/g)];
-    const tBuild = stages.filter(([, n]) => n !== 'load').reduce((a, [, , t]) => a + Number(t), 0);
-    const out = execFileSync(cli, ['train', graph, '--preset', 'exp1', '--seed', '1', '-q', '-o', join(dir, 'p.json')], { encoding: 'utf8' });
-    const tTrain = Number(out.match(/ in ([0-9.]+) s:/)[1]);
-    return tBuild + tTrain;
-  });
+  const native = runs(3, () => { const t = nativeBuildAndTrain(cli, set.files); return t.build + t.train; });
   // WASM: load (not timed), build + train timed.
   for (const { name, M } of modules) {
     const wasm = runs(4, () => {
@@ -59,5 +47,4 @@ for (const set of sets) {
       `best of 4 ${wasm.best.toFixed(3)} s (${(wasm.best / native.best).toFixed(1)}x)`);
   }
 }
-rmSync(dir, { recursive: true, force: true });
 for (const { M } of modules) M.PThread?.terminateAllThreads();
