@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "mograph/error.hpp"
+#include "mograph/grid_image.hpp"
 #include "mograph/point_clouds.hpp"
 #include "mograph/synthetic.hpp"
 #include "mograph/transitions.hpp"
@@ -45,6 +46,7 @@ private:
         std::vector<char> all;
         if (rank == 0)
             for (const auto& p : parts_) all.insert(all.end(), p.begin(), p.end());
+        arrive(lock);  // no rank sends its next bytes before rank 0 has these
         return all;
     }
     // A barrier: the last to arrive publishes the sum and wakes the others.
@@ -161,4 +163,41 @@ TEST(ShardedTransitions, BadShardsAndOptionsAreInputErrors) {
     x.gather = nullptr;
     EXPECT_THROW(find_transitions(clips, opt), InputError);
     EXPECT_THROW(make_walker_corpus(0, 5), InputError);
+}
+
+// The picture of a sharded build: each rank paints its tiles, rank 0 pools them into the one
+// process's picture (same distances, marks, colours and minima count).
+TEST(ShardedTransitions, PooledGridPictureIsTheOneProcessPicture) {
+    const std::vector<PointClouds> clips = corpus_points(3, 10);
+    TransitionOptions opt;
+    opt.tile = 40;
+    opt.threads = 1;
+    GridPainter whole(96);  // blocks of several entries, so pixels straddle shards
+    const TransitionSearch one = grid_pass(clips, opt, {}, &whole);
+    ASSERT_GT(whole.image().block, 1);
+    ASSERT_GT(one.selected.size(), 20u);
+    for (int ranks : {2, 3}) {
+        ThreadJob job(ranks);
+        std::vector<ShardExchange> xs;
+        for (int r = 0; r < ranks; ++r) xs.push_back(job.exchange(r));
+        std::vector<GridPainter> painters(size_t(ranks), GridPainter(96));
+        std::vector<std::thread> threads;
+        for (int r = 0; r < ranks; ++r)
+            threads.emplace_back([&, r] {
+                TransitionOptions o = opt;
+                o.exchange = &xs[size_t(r)];
+                grid_pass(clips, o, {}, &painters[size_t(r)]);
+            });
+        for (auto& t : threads) t.join();
+        const GridImage &a = painters[0].image(), &b = whole.image();
+        const std::string what = std::to_string(ranks) + " ranks";
+        EXPECT_EQ(a.local_minima, b.local_minima) << what;
+        EXPECT_EQ(a.selected, b.selected) << what;
+        ASSERT_EQ(a.distance.size(), b.distance.size()) << what;
+        EXPECT_EQ(std::memcmp(a.distance.data(), b.distance.data(), a.distance.size() * sizeof(float)), 0) << what;
+        EXPECT_TRUE(a.mark == b.mark) << what;
+        EXPECT_TRUE(a.rgb == b.rgb) << what;
+        // a lone rank's part is not the whole picture (the test can fail)
+        EXPECT_NE(painters[1].image().local_minima, b.local_minima) << what;
+    }
 }

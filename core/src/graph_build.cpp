@@ -12,6 +12,7 @@
 #include "mograph/params_json.hpp"
 #include "mograph/point_clouds.hpp"
 #include "mograph/scc.hpp"
+#include "grid_engine.hpp"
 
 namespace mograph {
 
@@ -108,6 +109,7 @@ std::vector<PointClouds> clip_points(const std::vector<Motion>& clips, const Pro
 std::vector<Transition> usable_transitions(const std::vector<Transition>& selected, const std::vector<Motion>& clips,
                                            int k_blend, GraphBuildReport& report) {
     std::vector<Transition> usable;
+    usable.reserve(selected.size());
     for (const Transition& t : selected) {
         const int na = clips[t.clip_a].frames(), nb = clips[t.clip_b].frames();
         if (t.frame_a < 0 || t.frame_a + k_blend > na || t.frame_b - k_blend + 1 < 0 || t.frame_b >= nb)
@@ -178,42 +180,51 @@ void add_original_edges(MotionGraph& g, const NodeIndex& ix) {
     }
 }
 
-// Transition clips: a[i, i+k-1] blended into the aligned b[j-k+1, j].
+// Transition clips: a[i, i+k-1] blended into the aligned b[j-k+1, j]. Each edge depends on its
+// transition only, so workers fill disjoint slots (the same bytes on any number of threads).
 void add_transition_edges(MotionGraph& g, const NodeIndex& ix, const std::vector<Transition>& usable, int k_blend,
-                          const Progress& progress) {
+                          int threads, const Progress& progress) {
     const double fps = g.params.fps;
-    for (size_t n = 0; n < usable.size(); ++n) {
-        const Transition& t = usable[n];
-        const Motion& a = g.clips[t.clip_a];
-        const Motion& b = g.clips[t.clip_b];
-        GraphEdge e;
-        e.from = ix.of(t.clip_a, t.frame_a);
-        e.to = ix.of(t.clip_b, t.frame_b);
-        e.kind = EdgeKind::Transition;
-        e.clip_a = t.clip_a;
-        e.a_first = t.frame_a;
-        e.a_last = t.frame_a + k_blend - 1;
-        e.clip_b = t.clip_b;
-        e.b_first = t.frame_b - k_blend + 1;
-        e.b_last = t.frame_b;
-        e.frames = k_blend;
-        e.duration = (k_blend - 1) / fps;
-        e.distance = t.distance;
-        e.align = t.align;
-        // The played frames start at a[i] exactly (alpha = 1) and end at T b[j] exactly (alpha = 0).
-        edge_motion(ground_position(a, e.a_first), ground_rotation(a, e.a_first), t.align.apply(ground_position(b, e.b_last)),
-                    t.align.apply(ground_rotation(b, e.b_last)), e.dx, e.dz, e.dyaw);
-        g.edges.push_back(e);
-        if (progress && (n % 256 == 0 || n + 1 == usable.size())) progress("edges", double(n + 1) / usable.size());
-    }
+    const size_t first = g.edges.size();
+    g.edges.resize(first + usable.size());
+    const int workers = std::min(detail::grid_workers(threads), int(std::max<size_t>(1, usable.size() / 4096)));
+    detail::run_workers(workers, [&](int w) {
+        const size_t lo = usable.size() * size_t(w) / size_t(workers), hi = usable.size() * size_t(w + 1) / size_t(workers);
+        for (size_t n = lo; n < hi; ++n) {
+            const Transition& t = usable[n];
+            const Motion& a = g.clips[t.clip_a];
+            const Motion& b = g.clips[t.clip_b];
+            GraphEdge& e = g.edges[first + n];
+            e.from = ix.of(t.clip_a, t.frame_a);
+            e.to = ix.of(t.clip_b, t.frame_b);
+            e.kind = EdgeKind::Transition;
+            e.clip_a = t.clip_a;
+            e.a_first = t.frame_a;
+            e.a_last = t.frame_a + k_blend - 1;
+            e.clip_b = t.clip_b;
+            e.b_first = t.frame_b - k_blend + 1;
+            e.b_last = t.frame_b;
+            e.frames = k_blend;
+            e.duration = (k_blend - 1) / fps;
+            e.distance = t.distance;
+            e.align = t.align;
+            // The played frames start at a[i] exactly (alpha = 1) and end at T b[j] exactly (alpha = 0).
+            edge_motion(ground_position(a, e.a_first), ground_rotation(a, e.a_first),
+                        t.align.apply(ground_position(b, e.b_last)), t.align.apply(ground_rotation(b, e.b_last)), e.dx,
+                        e.dz, e.dyaw);
+            if (w == 0 && progress && ((n - lo) % 4096 == 0 || n + 1 == hi)) progress("edges", double(n + 1 - lo) / double(hi - lo));
+        }
+    });
+    if (progress) progress("edges", 1.0);
 }
 
 // 4. Nodes at clip ends and transition endpoints, then the edges between them.
-void add_edges(MotionGraph& g, const std::vector<Transition>& usable, int k_blend, GraphBuildReport& report,
-               const Progress& progress) {
+void add_edges(MotionGraph& g, const std::vector<Transition>& usable, int k_blend, int threads,
+               GraphBuildReport& report, const Progress& progress) {
     const NodeIndex nodes = place_nodes(g, usable);
+    g.edges.reserve(size_t(g.node_count()) + usable.size());  // originals: fewer than the nodes
     add_original_edges(g, nodes);
-    add_transition_edges(g, nodes, usable, k_blend, progress);
+    add_transition_edges(g, nodes, usable, k_blend, threads, progress);
     g.rebuild_adjacency();
     report.nodes_before = g.node_count();
     report.edges_before = g.edge_count();
@@ -274,7 +285,6 @@ MotionGraph build_motion_graph(const std::vector<Motion>& input, const GraphPara
     MotionGraph g;
     g.params = params;
     TransitionOptions search_options = transition_options(params);
-    if (shard && grid) throw InputError("graph: the grid picture needs the whole grid in one process, not a shard of it");
     search_options.exchange = shard;
     if (shard) search_options.threads = shard->threads;
     report.window_frames = search_options.window;
@@ -304,7 +314,9 @@ MotionGraph build_motion_graph(const std::vector<Motion>& input, const GraphPara
         report.stage_seconds.push_back({"edges", 0.0});
         report.stage_seconds.push_back({"scc", 0.0});
     } else {
-        add_edges(g, usable, report.blend_frames, report, progress);
+        // Sharded, the other ranks are done once they have sent: rank 0 uses every core here.
+        const int threads = shard && shard->shard.count > 1 ? 0 : search_options.threads;
+        add_edges(g, usable, report.blend_frames, threads, report, progress);
         clock.end("edges");
         prune(g, report);
         clock.end("scc");

@@ -565,6 +565,7 @@ std::string graph_to_binary(const MotionGraph& g) {
     w.put(int32_t(p.min_clip_gap_frames));
     w.put(uint32_t(g.clips.size()));
     for (const Motion& m : g.clips) write_clip(w, m);
+    w.out.reserve(w.out.size() + 8 + 8 * g.nodes.size() + (4 * 9 + 1 + 8 * 8) * g.edges.size());  // exact
     w.put(uint32_t(g.nodes.size()));
     for (auto& v : g.nodes) { w.put(int32_t(v.clip)); w.put(int32_t(v.frame)); }
     w.put(uint32_t(g.edges.size()));

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstring>
+#include <stdexcept>
 #include <limits>
 
 #include "mograph/error.hpp"
@@ -76,6 +78,33 @@ void GridPainter::visit(const GridTile& t) {
         }
 }
 
+void GridPainter::pool(const ShardExchange& x) {
+    const size_t pixels = img_.distance.size();
+    const size_t size = sizeof(int64_t) + pixels * (sizeof(float) + sizeof(GridMark));
+    std::vector<char> mine(size);
+    const int64_t minima = img_.local_minima;
+    std::memcpy(mine.data(), &minima, sizeof minima);
+    std::memcpy(mine.data() + sizeof minima, img_.distance.data(), pixels * sizeof(float));
+    std::memcpy(mine.data() + sizeof minima + pixels * sizeof(float), img_.mark.data(), pixels * sizeof(GridMark));
+    const std::vector<char> all = x.gather(mine);
+    if (x.shard.index != 0) return;
+    if (all.size() % size != 0) throw std::runtime_error("grid image: the shards' pictures differ in size");
+    img_.local_minima = 0;
+    std::vector<float> d(pixels);
+    std::vector<GridMark> m(pixels);
+    for (size_t at = 0; at < all.size(); at += size) {
+        int64_t n = 0;
+        std::memcpy(&n, all.data() + at, sizeof n);
+        std::memcpy(d.data(), all.data() + at + sizeof n, pixels * sizeof(float));
+        std::memcpy(m.data(), all.data() + at + sizeof n + pixels * sizeof(float), pixels * sizeof(GridMark));
+        img_.local_minima += int(n);
+        for (size_t p = 0; p < pixels; ++p) {
+            img_.distance[p] = at == 0 ? d[p] : std::min(img_.distance[p], d[p]);
+            img_.mark[p] = at == 0 ? m[p] : std::max(img_.mark[p], m[p]);
+        }
+    }
+}
+
 void GridPainter::finish(const std::vector<Transition>& selected) {
     for (const Transition& t : selected) mark(t, GridMark::Selected);
     img_.selected = int(selected.size());
@@ -131,6 +160,7 @@ TransitionSearch grid_pass(const std::vector<PointClouds>& clips, const Transiti
     TileVisitor draw;
     if (painter) draw = [painter](const GridTile& t) { painter->visit(t); };
     TransitionSearch search = find_transitions(clips, o, progress, draw);
+    if (painter && o.exchange) painter->pool(*o.exchange);
     if (painter) painter->finish(search.selected);
     return search;
 }

@@ -119,19 +119,25 @@ void keep_largest_component(MotionGraph& g) {
     for (int c = 1; c < count; ++c)
         if (size[c] > size[best] || (size[c] == size[best] && first[c] < first[best])) best = c;
 
+    // Compacted in place: the edges of a large graph are most of its memory.
     std::vector<int> renumber(n, -1);
-    std::vector<GraphNode> nodes;
+    int kept_nodes = 0;
     for (int v = 0; v < n; ++v)
-        if (comp[v] == best) { renumber[v] = int(nodes.size()); nodes.push_back(g.nodes[v]); }
-    std::vector<GraphEdge> edges;
-    for (auto e : g.edges) {
-        if (renumber[e.from] < 0 || renumber[e.to] < 0) continue;
-        e.from = renumber[e.from];
-        e.to = renumber[e.to];
-        edges.push_back(e);
+        if (comp[v] == best) {
+            renumber[v] = kept_nodes;
+            g.nodes[size_t(kept_nodes++)] = g.nodes[size_t(v)];
+        }
+    g.nodes.resize(size_t(kept_nodes));
+    size_t kept_edges = 0;
+    for (size_t i = 0; i < g.edges.size(); ++i) {
+        const int from = renumber[g.edges[i].from], to = renumber[g.edges[i].to];
+        if (from < 0 || to < 0) continue;
+        if (kept_edges != i) g.edges[kept_edges] = g.edges[i];
+        g.edges[kept_edges].from = from;
+        g.edges[kept_edges].to = to;
+        ++kept_edges;
     }
-    g.nodes = std::move(nodes);
-    g.edges = std::move(edges);
+    g.edges.resize(kept_edges);
     g.rebuild_adjacency();
 }
 

@@ -45,7 +45,8 @@ TransitionOptions transition_options(const GraphParams& params);
 // the clips but no nodes or edges and says why in report->message.
 // `shard`, if given, makes this one process of a sharded build (transitions.hpp: every process
 // calls this with the same clips and parameters; rank 0 gets the graph, the others an empty one
-// with report->message set); not with `grid`.
+// with report->message set); with `grid`, each process paints its shard and rank 0's picture is
+// that of the whole grid.
 // `grid`, if given, paints the distance-grid picture from the build's own grid pass (the tiles
 // stream through it once; nothing is computed twice): afterwards grid->image() holds it.
 MotionGraph build_motion_graph(const std::vector<Motion>& clips, const GraphParams& params,

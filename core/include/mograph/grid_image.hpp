@@ -43,6 +43,10 @@ public:
     // Sizes the picture for these clips and options; called before the pass.
     void begin(const std::vector<PointClouds>& clips, const TransitionOptions& options);
     void visit(const GridTile& tile);
+    // A sharded build (collective: every process calls it): each process painted its shard's
+    // tiles; rank 0 ends with the picture of the whole grid (minimum per pixel, strongest mark,
+    // summed minima), the others keep their part.
+    void pool(const ShardExchange& exchange);
     void finish(const std::vector<Transition>& selected);
     const GridImage& image() const { return img_; }
     GridImage take() { return std::move(img_); }
@@ -61,7 +65,7 @@ private:
 };
 
 // The one pass over the grid of a build: find_transitions(clips, options), with `painter` (if
-// any) drawing the tiles as they stream by. Every such pass is counted in grid_passes().
+// any) drawing the tiles as they stream by (sharded: each process its own, pooled to rank 0). Every such pass is counted in grid_passes().
 TransitionSearch grid_pass(const std::vector<PointClouds>& clips, const TransitionOptions& options,
                            const Progress& progress = {}, GridPainter* painter = nullptr);
 
