@@ -1,13 +1,16 @@
 #include "mpi_exchange.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <thread>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
 #include <vector>
+#include <sched.h>
 #include <sys/resource.h>
+#include <sys/sysinfo.h>
 
 #ifdef MOGRAPH_HAVE_MPI
 #include <mpi.h>
@@ -17,6 +20,16 @@ namespace mograph::cli {
 
 namespace {
 MpiJob* g_job = nullptr;
+
+// mpirun binds each rank to its share of the cores. Once rank 0 holds every rank's candidates,
+// the others only wait (asleep, see ~MpiJob), so rank 0's later threads (refine, edges) may run
+// on all of this node's cores. Threads started after this call inherit it; failure is harmless.
+void widen_to_all_cores() {
+    cpu_set_t all;
+    CPU_ZERO(&all);
+    for (int c = 0; c < get_nprocs() && c < CPU_SETSIZE; ++c) CPU_SET(c, &all);
+    (void)sched_setaffinity(0, sizeof all, &all);
+}
 
 bool started_by_launcher() {
     for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK", "MPI_LOCALNRANKS"})
@@ -53,7 +66,18 @@ MpiJob::MpiJob(int* argc, char*** argv) {
 
 MpiJob::~MpiJob() {
 #ifdef MOGRAPH_HAVE_MPI
-    if (launched_) MPI_Finalize();
+    if (launched_) {
+        // Ranks that finish early wait here for rank 0 asleep: Open MPI's blocking calls poll,
+        // and a polling rank takes the core that rank 0's threads refine and build the graph on.
+        MPI_Request done_all;
+        MPI_Ibarrier(MPI_COMM_WORLD, &done_all);
+        for (int done = 0;;) {
+            MPI_Test(&done_all, &done, MPI_STATUS_IGNORE);
+            if (done) break;
+            std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        }
+        MPI_Finalize();
+    }
 #endif
     if (g_job == this) g_job = nullptr;
 }
@@ -98,6 +122,7 @@ const ShardExchange* MpiJob::exchange(int threads) {
                 all.resize(size_t(total));
             }
             MPI_Gatherv(bytes.data(), n, MPI_CHAR, all.data(), counts.data(), offsets.data(), MPI_CHAR, 0, MPI_COMM_WORLD);
+            if (rank_ == 0) widen_to_all_cores();
             return all;
         };
     }
