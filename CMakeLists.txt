@@ -185,8 +185,8 @@ endforeach()
 file(GLOB MOGRAPH_CLI_TEST_SOURCES CONFIGURE_DEPENDS tests/cli/test_*.cpp)
 foreach(src ${MOGRAPH_CLI_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
-  if(name STREQUAL "test_cli_mpi" AND NOT MOGRAPH_HAVE_MPI)
-    continue()  # needs mpirun and an MPI build
+  if(name MATCHES "_mpi$" AND NOT MOGRAPH_HAVE_MPI)
+    continue()  # test_cli_mpi, test_cli_build_job_mpi: need mpirun and an MPI build
   endif()
   mograph_add_test(${name} SOURCES ${src} LIBRARIES mograph_core
                    DEFINITIONS MOGRAPH_CLI="$<TARGET_FILE:mograph>" DEPENDS mograph)

@@ -1,6 +1,15 @@
 // mograph graph build FILES... -o graph.json : clips -> motion graph (Kovar 2002, seed §2).
 // mograph graph grid-image FILES... -o grid.png : the distance grid as a picture (seed Fig.1).
+// mograph graph build-job DIR : a server's build handed to an MPI job (mograph-server --mpi).
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
@@ -10,8 +19,10 @@
 #include "mograph/error.hpp"
 #include "mograph/file_io.hpp"
 #include "mograph/graph_build.hpp"
+#include "mograph/graph_files.hpp"
 #include "mograph/graph_io.hpp"
 #include "mograph/grid_image.hpp"
+#include "mograph/json_text.hpp"
 #include "mograph/motion_io.hpp"
 #include "mograph/point_clouds.hpp"
 #include "mograph/kinematics.hpp"
@@ -113,8 +124,8 @@ void run_build(const InputArgs& in, const GraphArgs& ga, const std::string& out)
     std::printf("after SCC:  %6d nodes %6d edges (%d transitions), %d of %d frames kept (%.1f %%)\n", r.nodes_after,
                 r.edges_after, r.transition_edges_after, r.frames_kept, r.frames, 100 * r.frames_kept_share);
     std::printf("time:");
-    for (auto& [stage, s] : r.stage_seconds) std::printf(" %s %.2f s,", stage.c_str(), s);
-    std::printf(" load %.2f s\n", load_s);
+    for (auto& [stage, s] : r.stage_seconds) std::printf(" %s %.3f s,", stage.c_str(), s);  // ms: small builds
+    std::printf(" load %.3f s\n", load_s);
     const std::string bytes = binary ? graph_to_binary(g) : graph_to_json(g);
     write_file_atomic(out, bytes);
     std::printf("wrote %s (%zu bytes, format version %d)\n", out.c_str(), bytes.size(), MotionGraph::kFormatVersion);
@@ -135,6 +146,129 @@ void run_grid_image(const InputArgs& in, const GraphArgs& ga, const std::string&
     std::printf("grid of %d clip(s), window %d frames: %d local minima (green), %d selected (red), %d entries per pixel\n",
                 int(clouds.size()), opt.window, img.local_minima, img.selected, img.block);
     std::printf("wrote %s (%d x %d pixels, %zu bytes)\n", out.c_str(), img.width, img.height, png.size());
+}
+
+// ---- graph build-job DIR ------------------------------------------------------------------------
+
+// The job folder (graph_files.hpp) with every dataset file's bytes, as this rank reads it.
+GraphJob read_job(const std::string& dir) {
+    const std::string manifest = (std::filesystem::path(dir) / kGraphJobFile).string();
+    nlohmann::json j;
+    try {
+        j = nlohmann::json::parse(read_file(manifest));
+    } catch (const nlohmann::json::exception& e) {
+        throw InputError(std::string(kGraphJobFile) + " of the job folder is not JSON: " + e.what());
+    } catch (const ParseError& e) {
+        throw InputError("cannot read the job folder's " + std::string(kGraphJobFile) + ": " + e.reason);
+    }
+    GraphJob job = graph_job_from_json(j, kGraphJobFile);
+    for (size_t d = 0; d < job.datasets.size(); ++d)
+        for (size_t f = 0; f < job.datasets[d].files.size(); ++f) {
+            NamedBytes& file = job.datasets[d].files[f];
+            try {
+                file.bytes = read_file((std::filesystem::path(dir) / graph_job_input(d, f)).string());
+            } catch (const ParseError& e) {  // the folder's own path stays out of the message
+                throw InputError("cannot read " + graph_job_input(d, f) + " (" + file.name + " of dataset " +
+                                 job.datasets[d].id + ") in the job folder: " + e.reason);
+            }
+        }
+    return job;
+}
+
+// A job folder is built once: its out/ is never replaced.
+void check_no_output(const std::string& dir) {
+    std::error_code ec;
+    for (const char* name : {kGraphJobOut, kGraphJobDone})
+        if (std::filesystem::exists(std::filesystem::path(dir) / name, ec))
+            throw InputError(std::string("graph build-job: the job folder holds a finished build already (") + name + ")");
+}
+
+// Under mpirun, a mograph built without MPI would run N whole builds that all write DIR/out.
+void refuse_launcher_without_mpi() {
+#ifndef MOGRAPH_HAVE_MPI
+    for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"})
+        if (const char* n = std::getenv(v); n && std::atoi(n) > 1)
+            throw InputError("graph build-job: this mograph was built without MPI, so it cannot be one of " +
+                             std::string(n) + " ranks (configure with MPI found, or run it without mpirun)");
+#endif
+}
+
+// Rank 0's progress as lines a server reads ("progress grid 0.4200"), at most one per 1 %.
+struct ProgressLines {
+    bool enabled;
+    std::string stage;
+    double last = -1;
+    void operator()(const std::string& s, double fraction) {
+        if (!enabled || (s == stage && (fraction == last || (fraction < 1.0 && fraction - last < 0.01)))) return;
+        stage = s;
+        last = fraction;
+        std::printf("progress %s %.4f\n", s.c_str(), std::clamp(fraction, 0.0, 1.0));
+        std::fflush(stdout);
+    }
+};
+
+// Every rank reads DIR (each its own copy on its own node, or one shared disk); the load is
+// agreed on collectively, so a rank that cannot read its inputs ends the job with its name
+// instead of leaving the others waiting in the build's first exchange.
+std::vector<GraphFile> build_job_files(const std::string& dir, int threads) {
+    MpiJob& mpi = mpi_job();
+    std::string error;
+    std::exception_ptr failure;
+    GraphJob job;
+    try {
+        if (mpi.rank() == 0) check_no_output(dir);
+        job = read_job(dir);
+    } catch (const std::exception& e) {
+        error = e.what();
+        failure = std::current_exception();
+    }
+    const ShardExchange* ex = mpi.exchange(threads);
+    if (ex && mpi.size() > 1) {
+        const int64_t failed = ex->sum(error.empty() ? 0 : 1);
+        if (failed > 0) {
+            const std::string mine = error.empty() ? "" : "; rank " + std::to_string(mpi.rank()) + ": " + error;
+            const std::vector<char> all = ex->gather(std::vector<char>(mine.begin(), mine.end()));
+            if (mpi.rank() != 0) return {};  // rank 0 says it for every rank, then ends the job
+            throw InputError("graph build-job: the job folder is unreadable on " + std::to_string(failed) + " of " +
+                             std::to_string(mpi.size()) + " ranks" + std::string(all.begin(), all.end()));
+        }
+    } else if (failure) {
+        if (mpi.active()) throw InputError("graph build-job: rank 0: " + error);
+        std::rethrow_exception(failure);
+    }
+    ProgressLines progress{mpi.rank() == 0};
+    GraphBuildReport report;
+    std::vector<GraphFile> files = in_stage("the job folder's datasets", "graph build-job", [&] {
+        return build_graph_files(job.datasets, job.request, job.grid_size, std::ref(progress), ex, &report);
+    });
+    if (mpi.active()) print_rank_line(mpi, report);
+    return files;
+}
+
+// Rank 0: every file into a fresh folder, which becomes DIR/out whole, then DIR/done. A failure
+// leaves no out/ (or, failing at the very end, no done: a reader trusts out/ only with done).
+void write_job_output(const std::string& dir, const std::vector<GraphFile>& files) {
+    namespace fs = std::filesystem;
+    check_no_output(dir);
+    const fs::path out = fs::path(dir) / kGraphJobOut, done = fs::path(dir) / kGraphJobDone;
+    std::error_code ec;
+    const fs::path tmp = fs::path(dir) / ("out.tmp." + std::to_string(::getpid()));
+    try {
+        fs::create_directory(tmp);
+        for (const GraphFile& f : files) write_file_atomic((tmp / f.suffix).string(), f.bytes);
+        if (std::rename(tmp.c_str(), out.c_str()) != 0)
+            throw InputError(std::string("graph build-job: cannot rename the output folder to out/: ") + std::strerror(errno));
+    } catch (...) {
+        fs::remove_all(tmp, ec);
+        throw;
+    }
+    write_file_atomic(done.string(), dump_json(graph_job_done_json(files)));
+}
+
+void run_build_job(const std::string& dir, int threads) {
+    refuse_launcher_without_mpi();
+    const std::vector<GraphFile> files = build_job_files(dir, threads);
+    if (mpi_job().rank() == 0) write_job_output(dir, files);
 }
 
 void setup_graph(CLI::App& app) {
@@ -160,6 +294,16 @@ void setup_graph(CLI::App& app) {
     grid->add_option("-o,--output", *gout, "PNG file");
     grid->add_option("--size", *size, "largest side in pixels (the grid is downsampled to fit)");
     grid->callback([=] { run_grid_image(*gin, *gga, *gout, *size); });
+
+    auto* job = graph->add_subcommand("build-job", "Build the graph a job folder describes (what mograph-server --mpi hands "
+                                                   "to 'mpirun ... mograph graph build-job DIR'): every rank reads DIR, "
+                                                   "rank 0 writes DIR/out and then DIR/done, and prints "
+                                                   "'progress STAGE FRACTION' lines");
+    auto dir = std::make_shared<std::string>();
+    auto jthreads = std::make_shared<int>(0);
+    job->add_option("dir", *dir, "the job folder (job.json, in/)")->required();
+    job->add_option("--threads", *jthreads, "grid worker threads of this process (default: a node's cores split among its ranks)");
+    job->callback([=] { run_build_job(*dir, *jthreads); });
 }
 
 }  // namespace

@@ -111,6 +111,7 @@ App::App(ServerOptions options)
       datasets_(opt_.data_dir, store_, &quota_),
       started_(std::chrono::steady_clock::now()),
       jobs_(opt_.workers, opt_.max_queued_jobs) {
+    if (!opt_.mpi.empty()) mpi_ = make_mpi_launcher(opt_.mpi, opt_.mograph, this_executable());
     // A graph is visible only with its summary (written last); parts of a build that was killed
     // before the summary are removed, so a rebuild starts clean. (A read-only server leaves
     // them: they stay invisible.)
@@ -245,7 +246,11 @@ void App::build_graph(Job& job, const std::string& id, const std::vector<std::st
     ++graph_builds_;
     std::vector<DatasetInput> inputs;
     for (const auto& d : ids) inputs.push_back(datasets_.resolve(d));
-    auto files = build_graph_files(inputs, params, [&job](const std::string& s, double f) { job.progress(s, f); });
+    const std::vector<GraphDataset> datasets = graph_datasets(std::move(inputs));
+    const Progress progress = [&job](const std::string& s, double f) { job.progress(s, f); };
+    auto files = mpi_ ? build_graph_with_mpi(*mpi_, store_, datasets, params, kGridImageSize, progress,
+                                             [&job] { return job.cancelled(); })
+                      : build_graph_in_process(datasets, params, progress);
     uint64_t total = 0;
     for (const auto& f : files) total += f.bytes.size();
     Quota::Reservation room = quota_.reserve({"graphs", id}, total + 512);  // + the urls the summary gets

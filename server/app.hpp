@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -19,6 +20,7 @@
 #include "client_limits.hpp"
 #include "datasets.hpp"
 #include "jobs.hpp"
+#include "mpi_build.hpp"
 #include "mograph/motion_graph.hpp"
 #include "quota.hpp"
 #include "store.hpp"
@@ -56,6 +58,11 @@ struct ServerOptions {
     // Connections (connections.hpp).
     int max_connections = 768;              // open at once (more wait in the kernel's queue)
     double header_timeout = 60;             // s for a request head to arrive (else 408)
+    // Graph builds as MPI jobs (mpi_build.hpp): the launcher's command line, split into words
+    // without a shell ("" = build in process), and the mograph CLI its ranks run ("" = the one
+    // next to this server's executable).
+    std::string mpi;
+    std::string mograph;
 };
 
 class App {
@@ -106,6 +113,7 @@ private:
     Store store_;
     Quota quota_;
     Datasets datasets_;
+    std::optional<MpiLauncher> mpi_;  // set: graph builds are MPI jobs
     std::atomic<uint64_t> graph_builds_{0}, policy_trains_{0}, requests_{0};
     std::chrono::steady_clock::time_point started_;
     std::mutex cache_mutex_;

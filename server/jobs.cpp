@@ -53,6 +53,7 @@ JobPool::~JobPool() {
         std::lock_guard<std::mutex> lock(mutex_);
         stopping_ = true;
         queue_.clear();
+        for (auto& [id, job] : jobs_) job->cancelled_ = true;
     }
     cv_.notify_all();
     for (auto& t : threads_) t.join();

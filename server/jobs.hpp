@@ -33,6 +33,9 @@ public:
     // The HTTP status a failed job's artifact answers with: 422 (bad data), or the status of
     // the HttpError it failed with (507: the store was full).
     int error_status() const;
+    // True once the pool shuts down: work that can stop early (a build handed to another
+    // process, which is then stopped) does; in-process work runs to its end.
+    bool cancelled() const { return cancelled_; }
 
 private:
     friend class JobPool;
@@ -43,13 +46,14 @@ private:
     double fraction_ = 0;
     std::string error_;
     int error_status_ = 422;
+    std::atomic<bool> cancelled_{false};
     std::function<void(Job&)> work_;
 };
 
 class JobPool {
 public:
     JobPool(int workers, size_t max_queued);
-    ~JobPool();  // finishes running jobs, drops queued ones
+    ~JobPool();  // cancels and finishes running jobs, drops queued ones
     JobPool(const JobPool&) = delete;
     JobPool& operator=(const JobPool&) = delete;
 

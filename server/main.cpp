@@ -44,6 +44,12 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(4, 1000))->capture_default_str();
     cli.add_option("--header-timeout", o.header_timeout, "seconds for a request head to arrive (slower: 408)")
         ->check(CLI::Range(1.0, 3600.0))->capture_default_str();
+    // Graph builds as MPI jobs (README: "Database scale").
+    auto* mpi = cli.add_option("--mpi", o.mpi,
+                               "build graphs as MPI jobs: this launcher command runs 'mograph graph build-job DIR', "
+                               "e.g. --mpi \"mpirun -np 8\" (split into words, no shell; default: build in process)");
+    cli.add_option("--mograph", o.mograph, "the mograph program the MPI ranks run (default: the one beside mograph-server)")
+        ->needs(mpi);
     cli.add_option("--debug-build-delay-ms", o.debug_build_delay_ms,
                    "test hook: each build waits this long before its last file is stored")->group("");
     CLI11_PARSE(cli, argc, argv);

@@ -3,18 +3,14 @@
 #include "mograph/json_text.hpp"
 #include "mograph/environment.hpp"
 #include "mograph/error.hpp"
-#include "mograph/graph_build.hpp"
 #include "mograph/graph_io.hpp"
-#include "mograph/grid_image.hpp"
 #include "mograph/motion_graph.hpp"
-#include "mograph/motion_io.hpp"
 #include "mograph/params_json.hpp"
 #include "mograph/training_spec.hpp"
 #include "mograph/policy.hpp"
 #include "mograph/q_learning.hpp"
 #include "mograph/rollout.hpp"
 #include "mograph/schedule.hpp"
-#include "mograph/synthetic.hpp"
 #include "mograph/viewer_frames.hpp"
 
 using nlohmann::json;
@@ -106,45 +102,15 @@ std::string rollout_policy(const MotionGraph& g, const std::string& policy_bytes
 
 // ---- graph building ------------------------------------------------------------------------------
 
-// The datasets' motions, loaded with the request's options (the walker is built in).
-static std::vector<Motion> load_datasets(const std::vector<DatasetInput>& datasets, const LoadOptions& lo) {
-    std::vector<Motion> clips;
-    for (const auto& d : datasets) {
-        if (d.walker) {
-            clips.push_back(make_walker());
-            continue;
-        }
-        for (auto& m : load_motions_from_bytes(d.files, lo)) clips.push_back(std::move(m));
-    }
-    if (clips.empty()) throw InputError("the datasets hold no motion");
-    return clips;
+std::vector<GraphDataset> graph_datasets(std::vector<DatasetInput> inputs) {
+    std::vector<GraphDataset> out;
+    for (auto& d : inputs) out.push_back({std::move(d.id), d.walker, std::move(d.files)});
+    return out;
 }
 
-std::vector<StoredFile> build_graph_files(const std::vector<DatasetInput>& datasets, const json& params,
-                                          const Progress& progress) {
-    const GraphRequest request = graph_request_from_json(params);  // normalized already
-    const std::vector<Motion> clips = load_datasets(datasets, request.load);
-    if (progress) progress("load", 1.0);
-    GraphBuildReport report;
-    GridPainter grid(kGridImageSize);  // painted from the build's own grid pass
-    MotionGraph g = build_motion_graph(clips, request.graph, progress, &report, &grid);
-    if (g.node_count() == 0 || g.edge_count() == 0)
-        throw InputError("no motion graph: " + (report.message.empty() ? std::string("no transitions survived") : report.message));
-
-    std::vector<StoredFile> files;
-    for (size_t i = 0; i < g.clips.size(); ++i)  // what the 3D view plays (viewer_frames.hpp)
-        files.push_back({"clip" + std::to_string(i) + ".mgvf", encode_viewer_frames(g.clips[i])});
-    files.push_back({"graph", graph_to_binary(g)});
-    files.push_back({"png", encode_png(grid.image())});
-    const std::vector<float>& d = grid.image().distance;  // little-endian float32, row-major
-    files.push_back({"grid.f32", std::string(reinterpret_cast<const char*>(d.data()), d.size() * sizeof(float))});
-    json summary = graph_summary_json(g, &report, &grid.image());
-    summary["request"] = graph_request_json(request);
-    json ids = json::array();
-    for (const auto& d : datasets) ids.push_back(d.id);
-    summary["datasets"] = ids;
-    files.push_back({"json", dump_json(summary)});  // last: the commit marker
-    return files;
+std::vector<StoredFile> build_graph_in_process(const std::vector<GraphDataset>& datasets, const json& params,
+                                                const Progress& progress) {
+    return mograph::build_graph_files(datasets, graph_request_from_json(params), kGridImageSize, progress);
 }
 
 }  // namespace mograph::server

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "datasets.hpp"
+#include "mograph/graph_files.hpp"
 #include "mograph/motion_graph.hpp"
 #include "mograph/progress.hpp"
 
@@ -36,16 +37,15 @@ Normalized normalize_graph_params(const nlohmann::json& params);
 // Policy request: the training spec, checked and completed the same way.
 Normalized normalize_policy_spec(const nlohmann::json& body);
 
-struct StoredFile {
-    std::string suffix;   // "<id>.<suffix>" in the store's graphs/ folder
-    std::string bytes;
-};
-// A graph's files in write order. The last one, "json" (the summary), is the commit marker: a
-// graph exists exactly when its summary does, so files of a build killed halfway stay invisible.
-// The summary (params_json.hpp's graph_summary_json with the report, the grid fields, the
-// normalized "request" and the dataset ids) has "clip_count" "clip<i>.mgvf" viewer-frame files.
-std::vector<StoredFile> build_graph_files(const std::vector<DatasetInput>& datasets,
-                                          const nlohmann::json& params, const Progress& progress);
+// A graph's files in write order (core graph_files.hpp). The last one, "json" (the summary), is
+// the commit marker: a graph exists exactly when its summary does, so files of a build killed
+// halfway stay invisible. The summary has "clip_count" "clip<i>.mgvf" viewer-frame files.
+using StoredFile = GraphFile;
+// The resolved datasets as the core build takes them (their bytes moved, not copied).
+std::vector<GraphDataset> graph_datasets(std::vector<DatasetInput> inputs);
+// Builds in this process. `params`: normalize_graph_params' value.
+std::vector<StoredFile> build_graph_in_process(const std::vector<GraphDataset>& datasets,
+                                                const nlohmann::json& params, const Progress& progress);
 
 // Trains on the stored graph (its "graph" file) and returns the policy file: JSON with the greedy
 // table, the learning curve and the Q-table hash.

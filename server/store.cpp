@@ -2,8 +2,12 @@
 
 #include <fcntl.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <system_error>
@@ -68,6 +72,23 @@ void Store::scan() {
             names[name] = {uint64_t(st.st_size), double(st.st_mtim.tv_sec) + 1e-9 * double(st.st_mtim.tv_nsec)};
         }
     }
+    if (read_only_) return;
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(fs::path(root_) / "tmp", ec)) {
+        std::error_code rm;
+        if (fs::remove_all(entry.path(), rm) > 0) ++stray_removed_;
+    }
+}
+
+std::string Store::make_temp_dir(const std::string& prefix) {
+    if (read_only_) throw InputError("the store " + root_ + " is read-only");
+    const fs::path tmp = fs::path(root_) / "tmp";
+    std::error_code ec;
+    fs::create_directories(tmp, ec);
+    std::string tmpl = (tmp / (prefix + "-XXXXXX")).string();
+    if (ec || !::mkdtemp(tmpl.data()))
+        throw InputError("cannot make a folder in " + tmp.string() + ": " + (ec ? ec.message() : std::string(std::strerror(errno))));
+    return tmpl;
 }
 
 bool Store::has(const std::string& kind, const std::string& name) const {

@@ -3,7 +3,8 @@
 // start; stray temp files (a build killed mid-write) are deleted, so a crash or kill -9 never
 // leaves a half-written artifact visible.
 //
-// Layout: <root>/<kind>/<id>.<ext>, e.g. graphs/3f...a1.graph, policies/9c...02.json.
+// Layout: <root>/<kind>/<id>.<ext>, e.g. graphs/3f...a1.graph, policies/9c...02.json; and
+// <root>/tmp/, folders of builds in progress (make_temp_dir).
 //
 // A read-only store (mograph-server --read-only) changes nothing on disk: it creates no folder,
 // leaves stray files where they are (still invisible) and refuses writes.
@@ -44,6 +45,10 @@ public:
     // restarts). No-op for a missing file or a read-only store.
     void touch(const std::string& kind, const std::string& name);
     bool read_only() const { return read_only_; }
+    // A new empty folder of its own under <root>/tmp/ (the job folder of a build handed to
+    // another process), made on first use; the caller removes it. What tmp/ holds at start was
+    // left by a killed server: removed by the scan (counted as stray files).
+    std::string make_temp_dir(const std::string& prefix);
 
     // What the last scan found and removed (for logs and tests).
     int stray_files_removed() const { return stray_removed_; }
