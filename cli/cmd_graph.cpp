@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <utility>
 
 #include "commands.hpp"
 #include "mpi_exchange.hpp"
@@ -105,7 +106,7 @@ void run_build(const InputArgs& in, const GraphArgs& ga, const std::string& out)
     ProgressBar bar(root);  // progress from rank 0 only
     GraphBuildReport r;
     MotionGraph g = in_stage(in.label(), "graph build", [&] {
-        return build_motion_graph(clips, ga.params, std::ref(bar), &r, nullptr, mpi.exchange(ga.threads));
+        return build_motion_graph(std::move(clips), ga.params, std::ref(bar), &r, nullptr, mpi.exchange(ga.threads));
     });
     bar.done();
     if (mpi.active()) {

@@ -81,13 +81,16 @@ struct StageClock {
     }
 };
 
-// 1. Resample every clip to params.fps; each must hold a whole window and blend.
-std::vector<Motion> resample_clips(const std::vector<Motion>& input, double fps, int need, const Progress& progress) {
+// 1. Resample every clip to params.fps (clips already at that rate move in, uncopied); each must
+// hold a whole window and blend.
+std::vector<Motion> resample_clips(std::vector<Motion>& input, double fps, int need, const Progress& progress) {
     std::vector<Motion> out;
+    out.reserve(input.size());
     for (size_t c = 0; c < input.size(); ++c) {
-        out.push_back(input[c].fps == fps ? input[c] : resample(input[c], fps));
+        const std::string label = clip_label(input[c], c);
+        out.push_back(input[c].fps == fps ? std::move(input[c]) : resample(input[c], fps));
         if (out.back().frames() < need)
-            throw InputError(clip_label(input[c], c) + " has " + std::to_string(out.back().frames()) + " frames at " +
+            throw InputError(label + " has " + std::to_string(out.back().frames()) + " frames at " +
                              std::to_string(int(fps)) + " fps, fewer than the " + std::to_string(need) +
                              "-frame transition window/blend");
         if (progress) progress("resample", double(c + 1) / double(input.size()));
@@ -275,7 +278,7 @@ void edge_motion(const Vec3& from_pos, const Quat& from_rot, const Vec3& to_pos,
     dyaw = det::wrap_pi(h1 - h0);
 }
 
-MotionGraph build_motion_graph(const std::vector<Motion>& input, const GraphParams& params,
+MotionGraph build_motion_graph(std::vector<Motion> input, const GraphParams& params,
                                const Progress& progress, GraphBuildReport* report_out, GridPainter* grid,
                                const ShardExchange* shard) {
     const auto t0 = std::chrono::steady_clock::now();

@@ -1,5 +1,7 @@
 #include "mograph/graph_files.hpp"
 
+#include <utility>
+
 #include "mograph/error.hpp"
 #include "mograph/graph_build.hpp"
 #include "mograph/graph_io.hpp"
@@ -29,11 +31,11 @@ static std::vector<Motion> load_datasets(const std::vector<GraphDataset>& datase
 std::vector<GraphFile> build_graph_files(const std::vector<GraphDataset>& datasets, const GraphRequest& request,
                                          int grid_size, const Progress& progress, const ShardExchange* shard,
                                          GraphBuildReport* report_out) {
-    const std::vector<Motion> clips = load_datasets(datasets, request.load);
+    std::vector<Motion> clips = load_datasets(datasets, request.load);
     if (progress) progress("load", 1.0);
     GraphBuildReport report;
     GridPainter grid(grid_size);  // painted from the build's own grid pass
-    MotionGraph g = build_motion_graph(clips, request.graph, progress, &report, &grid, shard);
+    MotionGraph g = build_motion_graph(std::move(clips), request.graph, progress, &report, &grid, shard);
     if (report_out) *report_out = report;
     if (shard && shard->shard.index != 0) return {};  // rank 0 holds the graph and the picture
     if (g.node_count() == 0 || g.edge_count() == 0)

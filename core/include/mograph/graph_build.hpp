@@ -49,7 +49,8 @@ TransitionOptions transition_options(const GraphParams& params);
 // that of the whole grid.
 // `grid`, if given, paints the distance-grid picture from the build's own grid pass (the tiles
 // stream through it once; nothing is computed twice): afterwards grid->image() holds it.
-MotionGraph build_motion_graph(const std::vector<Motion>& clips, const GraphParams& params,
+// `clips` by value: a caller done with its clips moves them in (a large corpus is not copied).
+MotionGraph build_motion_graph(std::vector<Motion> clips, const GraphParams& params,
                                const Progress& progress = {}, GraphBuildReport* report = nullptr,
                                GridPainter* grid = nullptr, const ShardExchange* shard = nullptr);
 
