@@ -96,7 +96,14 @@ void run_build(const InputArgs& in, const GraphArgs& ga, const std::string& out)
     MpiJob& mpi = mpi_job();  // under mpirun: every rank reads the inputs and computes its shard
     const bool root = mpi.rank() == 0;
     double t0 = now_seconds();
-    std::vector<Motion> clips = in.load();
+    std::vector<Motion> clips;
+    std::exception_ptr failure;
+    try {
+        clips = in.load();
+    } catch (...) {
+        failure = std::current_exception();
+    }
+    mpi.check_loaded(failure);  // a rank that could not read its inputs ends the job, named
     const double load_s = now_seconds() - t0;
     int source_frames = 0;
     for (auto& m : clips) source_frames += m.frames();
@@ -213,30 +220,16 @@ struct ProgressLines {
 // instead of leaving the others waiting in the build's first exchange.
 std::vector<GraphFile> build_job_files(const std::string& dir, int threads) {
     MpiJob& mpi = mpi_job();
-    std::string error;
-    std::exception_ptr failure;
     GraphJob job;
+    std::exception_ptr failure;
     try {
         if (mpi.rank() == 0) check_no_output(dir);
         job = read_job(dir);
-    } catch (const std::exception& e) {
-        error = e.what();
+    } catch (...) {
         failure = std::current_exception();
     }
+    mpi.check_loaded(failure);
     const ShardExchange* ex = mpi.exchange(threads);
-    if (ex && mpi.size() > 1) {
-        const int64_t failed = ex->sum(error.empty() ? 0 : 1);
-        if (failed > 0) {
-            const std::string mine = error.empty() ? "" : "; rank " + std::to_string(mpi.rank()) + ": " + error;
-            const std::vector<char> all = ex->gather(std::vector<char>(mine.begin(), mine.end()));
-            if (mpi.rank() != 0) return {};  // rank 0 says it for every rank, then ends the job
-            throw InputError("graph build-job: the job folder is unreadable on " + std::to_string(failed) + " of " +
-                             std::to_string(mpi.size()) + " ranks" + std::string(all.begin(), all.end()));
-        }
-    } else if (failure) {
-        if (mpi.active()) throw InputError("graph build-job: rank 0: " + error);
-        std::rethrow_exception(failure);
-    }
     ProgressLines progress{mpi.rank() == 0};
     GraphBuildReport report;
     std::vector<GraphFile> files = in_stage("the job folder's datasets", "graph build-job", [&] {

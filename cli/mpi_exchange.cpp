@@ -1,5 +1,7 @@
 #include "mpi_exchange.hpp"
 
+#include "mograph/error.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
@@ -130,6 +132,45 @@ const ShardExchange* MpiJob::exchange(int threads) {
     return exchange_.get();
 #else
     return nullptr;
+#endif
+}
+
+void MpiJob::check_loaded(std::exception_ptr own) {
+    if (!launched_) {
+        if (own) std::rethrow_exception(own);
+        return;
+    }
+#ifdef MOGRAPH_HAVE_MPI
+    std::string error;
+    if (own) try {
+            std::rethrow_exception(own);
+        } catch (const std::exception& e) {
+            error = e.what();
+        }
+    int mine = own ? 1 : 0, failed = 0;
+    MPI_Allreduce(&mine, &failed, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD);
+    if (failed == 0) return;
+    // Every rank's message to rank 0 (one collective each way: every rank takes part).
+    int n = int(std::min<size_t>(error.size(), 4096));
+    std::vector<int> counts(static_cast<size_t>(size_)), offsets(counts.size());
+    MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+    std::vector<char> all;
+    if (rank_ == 0) {
+        for (int r = 0, at = 0; r < size_; at += counts[size_t(r)], ++r) offsets[size_t(r)] = at;
+        all.resize(size_t(offsets.back() + counts.back()));
+    }
+    MPI_Gatherv(error.data(), n, MPI_CHAR, all.data(), counts.data(), offsets.data(), MPI_CHAR, 0, MPI_COMM_WORLD);
+    if (rank_ != 0) throw InputError(error.empty() ? "another rank could not read its inputs" : error);
+    bool alike = failed == size_;
+    std::string report;
+    for (int r = 0; r < size_; ++r) {
+        const std::string msg(all.data() + offsets[size_t(r)], size_t(counts[size_t(r)]));
+        alike = alike && msg == error;
+        if (counts[size_t(r)] > 0) report += "; rank " + std::to_string(r) + ": " + msg;
+    }
+    if (alike) std::rethrow_exception(own);  // the same bad input everywhere: say it once, as one process
+    throw InputError("the inputs could not be read on " + std::to_string(failed) + " of " + std::to_string(size_) +
+                     " ranks" + report);
 #endif
 }
 

@@ -2,6 +2,7 @@
 // no MPI; this turns MPI_COMM_WORLD into core's ShardExchange (transitions.hpp). Without an MPI
 // build (MOGRAPH_HAVE_MPI) or when not launched by mpirun, there is one process and no exchange.
 #pragma once
+#include <exception>
 #include <memory>
 
 #include "mograph/transitions.hpp"
@@ -25,6 +26,12 @@ public:
     // job (fail()), because the others would wait for it for ever.
     // `threads` > 0 sets this process's grid workers (without MPI too: then one shard, itself).
     const ShardExchange* exchange(int threads = 0);
+    // Collective, before the build's first exchange: each rank says whether it read its inputs
+    // (`own` is its failure, or null). When any did not, the job ends cleanly on every rank
+    // instead of rank 0 waiting for ever in that exchange: rank 0 throws an InputError naming
+    // each failed rank and its error (or its own exception when every rank failed alike), the
+    // others an InputError main does not print. Without mpirun: rethrows `own`.
+    void check_loaded(std::exception_ptr own);
     // Called by main on an error: ends the job cleanly when no collective call has started yet
     // (every rank read the same inputs and fails alike), aborts it otherwise.
     [[noreturn]] void fail(int code);

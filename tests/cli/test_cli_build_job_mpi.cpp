@@ -70,7 +70,7 @@ TEST(CliBuildJobMpi, AMissingInputOnOneRankNamesThatRank) {
         const fs::path rank1 = missing == 1 ? base / "partial" : base / "whole";
         std::string out;
         EXPECT_EQ(run(kMpirun + " -np 1 " + cli_job(rank0) + " : -np 1 " + cli_job(rank1), out), 2) << out;
-        EXPECT_NE(out.find("mograph: graph build-job: the job folder is unreadable on 1 of 2 ranks; rank " +
+        EXPECT_NE(out.find("mograph: the inputs could not be read on 1 of 2 ranks; rank " +
                            std::to_string(missing) + ": cannot read in/1-0 (walk9.bvh of dataset upload:bbbbbbbbbbbbbbbb)"),
                   std::string::npos) << out;
         EXPECT_EQ(out.find("rank " + std::to_string(1 - missing) + ": cannot read"), std::string::npos) << out;

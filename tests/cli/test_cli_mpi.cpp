@@ -64,6 +64,25 @@ TEST(MpiBuild, BadInputFailsOnEveryRankWithTheFileNamed) {
     ASSERT_EQ(std::system(("printf 'HIERARCHY\\nROOT x\\n' > " + bad).c_str()), 0);
     EXPECT_NE(run(mpirun(2) + " graph build " + bad + " -o " + scratch_dir() + "g.bin", out), 0) << out;
     EXPECT_NE(out.find("bad.bvh"), std::string::npos) << out;
+    EXPECT_EQ(out.find("bad.bvh"), out.rfind("bad.bvh")) << "said once, by rank 0\n" << out;
+    EXPECT_EQ(out.find("MPI_ABORT"), std::string::npos) << "every rank knew: a clean end\n" << out;
+}
+
+// Each rank reads the inputs its node sees: here one rank lacks the file (MPMD: a program line
+// per rank). The job ends (not rank 0 waiting for ever in the first exchange), names that rank
+// and writes no graph.
+TEST(MpiBuild, AMissingInputOnOneRankNamesThatRank) {
+    MOGRAPH_REQUIRE_MOCAP("cmu/bvh/07_01.bvh");
+    const std::string dir = scratch_dir();
+    const std::string good = mograph::test::mocap("cmu/bvh/07_01.bvh"), gone = dir + "gone.bvh", graph = dir + "g.bin";
+    std::string out;
+    const std::string base = "timeout 120 mpirun --oversubscribe --allow-run-as-root -np 1 ";
+    EXPECT_EQ(run(base + MOGRAPH_CLI + " graph build " + good + " -o " + graph + " : -np 1 " + MOGRAPH_CLI +
+                      " graph build " + gone + " -o " + graph, out), 2) << out;
+    EXPECT_NE(out.find("mograph: the inputs could not be read on 1 of 2 ranks; rank 1: "), std::string::npos) << out;
+    EXPECT_NE(out.find("gone.bvh"), std::string::npos) << out;
+    EXPECT_EQ(out.find("rank 0: "), std::string::npos) << out;
+    EXPECT_NE(std::system(("test -e " + graph).c_str()), 0) << "no graph is written";
 }
 
 TEST(MpiBuild, GridPictureIsRefusedWhenSharded) {

@@ -172,7 +172,7 @@ TEST(ServerMpi, AMissingInputOnOneRankNamesTheRank) {
     const auto [id, st] = build(c, {{"datasets", {up}}});
     ASSERT_EQ(st["state"], "failed") << st.dump();
     const std::string error = st["error"];
-    EXPECT_NE(error.find("unreadable on 1 of 2 ranks; rank 1: cannot read in/0-0 (walk6.bvh of dataset " + up + ")"),
+    EXPECT_NE(error.find("could not be read on 1 of 2 ranks; rank 1: cannot read in/0-0 (walk6.bvh of dataset " + up + ")"),
               std::string::npos) << error;
     EXPECT_EQ(error.find("rank 0:"), std::string::npos) << error;
     expect_nothing_stored(tmp.path / "store");
