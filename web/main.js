@@ -174,7 +174,7 @@ async function buildGraph() {
 async function showGraph(r, source) {
   const s = r.summary;
   summary = s;
-  status.graph = { ...counts(s), seconds: r.seconds, source };
+  status.graph = { ...counts(s), seconds: r.seconds, core: r.core ?? null, source };
   status.gridPasses = r.gridPasses;
   $('build-progress').style.width = '100%';
   $('graph-summary').textContent = `${s.node_count} nodes, ${s.edge_count} edges (${s.transition_count} transitions) in ${r.seconds.toFixed(2)} s${r.where}`;
@@ -307,7 +307,8 @@ function showTrained(r) {
   if (r.curve) curve.add(r.curve);
   status.curvePoints = curve.points;
   status.hash = r.q_hash;
-  Object.assign(status.training, { done: r.done, running: false, seconds: r.seconds, cancelled: r.cancelled });
+  Object.assign(status.training, { done: r.done, running: false, seconds: r.seconds, coreSeconds: r.coreSeconds ?? null,
+    cancelled: r.cancelled });
   $('train-progress').style.width = '100%';
   if (r.where === 'server') {
     // The Q-table hash is recomputed here from the loaded values: equal only if every bit came.

@@ -71,8 +71,18 @@ function transferables(value, out = []) {
 const gridPasses = () => self.Module.gridPasses();
 
 const now = () => performance.now();
-// Between training chunks: the only timer the worker ever sets, and it counts as a wake-up.
-const yieldToEvents = () => new Promise((r) => setTimeout(() => { stats.wakeups++; r(); }, 0));
+// Between training slices: lets a 'cancel' message in. A MessageChannel round trip, not
+// setTimeout(0): browsers clamp nested timers to 4 ms, which was most of a short training run
+// (40 chunks of 0.2 ms work each). The only wake-up the worker makes itself, and it is counted.
+const slices = new MessageChannel();
+let resumeTraining = null;
+slices.port1.onmessage = () => {
+  stats.wakeups++;
+  const resume = resumeTraining;
+  resumeTraining = null;
+  resume?.();
+};
+const yieldToEvents = () => new Promise((r) => { resumeTraining = r; slices.port2.postMessage(0); });
 
 // Progress of one long synchronous core call, at most every 100 ms (and its end).
 function throttled(progress, ms = 100) {
@@ -101,8 +111,12 @@ const commands = {
   },
   // The summary (nodes and edges for the graph view) and the grid picture the build painted.
   async buildGraph({ params }, progress) {
+    const t0 = now();
     const summary = check(session.buildGraph(JSON.stringify(params ?? {}), (stage, fraction) => progress({ stage, fraction })));
-    return { summary, grid: check(session.gridImage()), gridPasses: gridPasses() };
+    const t1 = now();
+    const grid = check(session.gridImage());
+    // core: the build call alone (what the CLI's stage timings cover), then the picture's PNG
+    return { summary, grid, gridPasses: gridPasses(), core: { buildSeconds: (t1 - t0) / 1000, pictureSeconds: (now() - t1) / 1000 } };
   },
   // A graph built by mograph-server (graph_io binary from GET /api/graphs/{id}/graph): no picture
   // here, the page shows the server's.
@@ -114,24 +128,33 @@ const commands = {
   async loadPolicy({ policy }) {
     return check(session.loadPolicy(JSON.stringify(policy)));
   },
-  // Trains in chunks, posting the learning curve as it grows.
+  // Trains in slices of about 40 ms (chunks of `chunk` episodes until the slice is full), posting
+  // the learning curve as it grows and yielding between slices so a cancel gets in.
   async train({ spec, chunk }, progress) {
     cancelRequested = false;
     const t0 = now();
     const start = check(session.startTraining(JSON.stringify(spec)));
     const total = start.episodes;
-    let done = 0;
+    let done = 0, coreMs = 0;
     const size = Math.max(1, chunk ?? 200);
     while (done < total) {
-      const r = check(session.trainChunk(size));
-      done = r.done;
+      const sliceEnd = now() + 40;
+      const returns = [];
+      do {
+        const c0 = now();
+        const r = check(session.trainChunk(size));
+        coreMs += now() - c0;
+        done = r.done;
+        for (const x of r.returns) returns.push(x);
+      } while (done < total && now() < sliceEnd);
       const seconds = (now() - t0) / 1000;
-      progress({ done, total, seconds, episodesPerSecond: done / Math.max(seconds, 1e-9), returns: r.returns });
-      if (cancelRequested) break;
+      progress({ done, total, seconds, episodesPerSecond: done / Math.max(seconds, 1e-9), returns });
+      if (cancelRequested || done >= total) break;
       await yieldToEvents();
+      if (cancelRequested) break;
     }
-    return { done, total, seconds: (now() - t0) / 1000, q_hash: session.qHash(), cancelled: done < total,
-      deprecated: start.deprecated ?? [] };
+    return { done, total, seconds: (now() - t0) / 1000, coreSeconds: coreMs / 1000, q_hash: session.qHash(),
+      cancelled: done < total, deprecated: start.deprecated ?? [] };
   },
   async valueIteration() {
     return check(session.valueIteration());

@@ -1,8 +1,9 @@
 // A cold start in Chromium against the native CLI: a fresh browser opens the page, which builds
 // the walker's graph at start (the module's first call), then trains exp 1 for 10000 episodes (its
 // first training run). Native: the CLI's own stage timings for the same build and training (no
-// process start or file writing). Prints the page's figures per run and the ratio; asserts
-// nothing (timings vary).
+// process start or file writing). Prints the page's figures per run and the ratios, as the page
+// sees them (messages, the grid picture's PNG, the learning curve's updates included) and for the
+// core calls alone (like for like with the CLI's stage timings); asserts nothing (timings vary).
 //   node tests/js/bench-cold-browser.mjs [runs (default 3)]
 import { existsSync } from 'node:fs';
 import { resolve } from 'node:path';
@@ -29,7 +30,8 @@ async function pageRun(url) {
     await page.waitForFunction(() => window.appStatus.training && !window.appStatus.training.running && !window.appStatus.busy, null, { timeout: 120000 });
     const s = await page.evaluate(() => JSON.parse(JSON.stringify(window.appStatus)));
     if (s.error || s.errors) throw new Error(`page error: ${s.error ?? s.lastError}`);
-    return { ready, build: s.graph.seconds, train: s.training.seconds, module: s.wasm.module, threads: s.wasm.threads };
+    return { ready, build: s.graph.seconds, train: s.training.seconds, core: s.graph.core, trainCore: s.training.coreSeconds,
+      module: s.wasm.module, threads: s.wasm.threads };
   } finally {
     await browser.close();
   }
@@ -43,8 +45,12 @@ try {
     for (let r = 0; r < runs; r++) {
       const p = await pageRun(url + query);
       const total = p.build + p.train, nat = native.build + native.train;
+      const core = p.core.buildSeconds + p.trainCore;
+      const ms = (x) => `${(x * 1e3).toFixed(0)} ms`;
       console.log(`Chromium ${p.module} (${p.threads} thread(s)), fresh browser ${r + 1}: page ready ${p.ready.toFixed(2)} s; ` +
-        `first build ${(p.build * 1e3).toFixed(0)} ms + first training ${(p.train * 1e3).toFixed(0)} ms = ${(total / nat).toFixed(1)}x native`);
+        `first build ${ms(p.build)} (core call ${ms(p.core.buildSeconds)}, picture ${ms(p.core.pictureSeconds)}) + ` +
+        `first training ${ms(p.train)} (core calls ${ms(p.trainCore)}) = ${(total / nat).toFixed(1)}x native as the page sees it, ` +
+        `${(core / nat).toFixed(1)}x in the core calls`);
     }
   }
 } finally {

@@ -148,7 +148,8 @@ test('a long training run keeps requestAnimationFrame going', async () => {
     return { frames: b.rafCount - a.rafCount, done: [a.training?.done, b.training?.done] };
   };
   const idle = await rate(1500);
-  await page.fill('#train-rows tr:first-child input[type=number]', '300000');
+  // long enough to outlast the measurement at any speed (0.3 M episodes took under a second)
+  await page.fill('#train-rows tr:first-child input[type=number]', '30000000');
   await page.click('#train-button');
   await page.waitForFunction(() => window.appStatus.training?.running && window.appStatus.training.done > 0, null, { timeout: 30000 });
   const busy = await rate(1500);
