@@ -10,9 +10,11 @@ import { nativeBuildAndTrain } from './native-cli.mjs';
 
 const cli = process.argv[2] ?? process.env.MOGRAPH_CLI ?? resolve(repoRoot, 'build/release/mograph');
 if (!existsSync(cli)) throw new Error(`native CLI not found: ${cli}`);
-const modules = [{ name: 'WASM', M: await loadWasm() }];
+// Each module is loaded just before its runs (and the threaded one's pool stopped after), so a
+// first run never shares the cores with the other module's compilation or thread start.
+const modules = [{ name: 'WASM', load: () => loadWasm() }];
 const mtUrl = new URL('../../web/wasm/mograph-mt.mjs', import.meta.url);
-if (existsSync(mtUrl)) modules.push({ name: 'WASM mt', M: await loadWasm(mtUrl) });
+if (existsSync(mtUrl)) modules.push({ name: 'WASM mt', load: () => loadWasm(mtUrl) });
 
 const sets = [{ name: 'walker (601 frames)', files: [] }];
 const amcDir = join(dataDir, 'cmu/asf_amc');
@@ -27,7 +29,8 @@ const runs = (n, f) => { const t = []; for (let i = 0; i < n; i++) t.push(f()); 
 for (const set of sets) {
   const native = runs(3, () => { const t = nativeBuildAndTrain(cli, set.files); return t.build + t.train; });
   // WASM: load (not timed), build + train timed.
-  for (const { name, M } of modules) {
+  for (const { name, load } of modules) {
+    const M = await load();
     const wasm = runs(4, () => {
       const s = new M.Session();
       if (set.files.length) {
@@ -45,6 +48,6 @@ for (const set of sets) {
     console.log(`${set.name}: native ${native.best.toFixed(3)} s (graph stages without file loading + training; best of 3); ` +
       `${name} first run ${wasm.first.toFixed(3)} s (${(wasm.first / native.best).toFixed(1)}x), ` +
       `best of 4 ${wasm.best.toFixed(3)} s (${(wasm.best / native.best).toFixed(1)}x)`);
+    M.PThread?.terminateAllThreads();
   }
 }
-for (const { M } of modules) M.PThread?.terminateAllThreads();
