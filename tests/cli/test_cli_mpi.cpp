@@ -90,3 +90,16 @@ TEST(MpiBuild, GridPictureIsRefusedWhenSharded) {
     EXPECT_EQ(run(mpirun(2) + " graph grid-image --walker-seconds 8 -o " + scratch_dir() + "g.png", out), 2) << out;
     EXPECT_NE(out.find("one process"), std::string::npos) << out;
 }
+
+// A rank that dies mid-build (here a shell standing in for rank 1, killed by signal 9): mpirun
+// ends the whole job, naming that rank, and rank 0 writes no graph.
+TEST(MpiBuild, ARankThatDiesEndsTheJobNamingIt) {
+    const std::string graph = scratch_dir() + "g.bin";
+    std::string out;
+    EXPECT_NE(run("timeout 120 mpirun --oversubscribe --allow-run-as-root -np 1 " + std::string(MOGRAPH_CLI) +
+                      " graph build --walkers 4 --walker-seconds 30 -o " + graph + " : -np 1 sh -c 'sleep 0.3; kill -9 $$'",
+                  out), 0) << out;
+    EXPECT_NE(out.find("rank 1"), std::string::npos) << out;
+    EXPECT_NE(out.find("signal 9"), std::string::npos) << out;
+    EXPECT_NE(std::system(("test -e " + graph).c_str()), 0) << "no graph is written\n" << out;
+}
