@@ -83,9 +83,10 @@ void print_rank_line(const MpiJob& mpi, const GraphBuildReport& r) {
     double grid_s = 0;
     for (auto& [stage, sec] : r.stage_seconds)
         if (stage == "grid") grid_s = sec;
-    std::fprintf(stderr, "rank %d: %lld window pairs (%.1f %%), grid %.2f s, sent %lld bytes, peak memory %.0f MB\n",
+    std::fprintf(stderr,
+                 "rank %d: %lld window pairs (%.1f %%), grid %.2f s (%.3g pairs/s), sent %lld bytes, peak memory %.0f MB\n",
                  mpi.rank(), (long long)r.shard_pairs, r.pairs ? 100.0 * double(r.shard_pairs) / double(r.pairs) : 0.0,
-                 grid_s, (long long)r.sent_bytes, peak_rss_mb());
+                 grid_s, grid_s > 0 ? double(r.shard_pairs) / grid_s : 0.0, (long long)r.sent_bytes, peak_rss_mb());
 }
 
 void run_build(const InputArgs& in, const GraphArgs& ga, const std::string& out) {

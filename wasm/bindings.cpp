@@ -129,6 +129,18 @@ public:
             return o;
         });
     }
+    // The same picture with its colours as raw RGB (Uint8Array, height x width x 3, top row first)
+    // instead of PNG bytes: what the page draws, without deflating a PNG here and inflating it
+    // there (a fifth of the page's first build, run by V8's baseline code).
+    val gridPixels() {
+        return guarded([&] {
+            const mograph::GridImage& g = s_.grid_image();
+            val o = json_val(mograph::grid_json(g));
+            o.set("rgb", typed_copy("Uint8Array", g.rgb));
+            o.set("distances", typed_copy("Float32Array", g.distance));
+            return o;
+        });
+    }
     // Grid and transition fingerprints of the loaded motions (core/grid_digest.hpp), to compare
     // with the native build and to time the grid; request {threads, tiles, graph, repeat, walker_frames}.
     val gridDigest(const std::string& request) {
@@ -291,6 +303,7 @@ EMSCRIPTEN_BINDINGS(mograph) {
         .function("valueIteration", &JsSession::valueIteration)
         .function("buildGraph", &JsSession::buildGraph)
         .function("gridImage", &JsSession::gridImage)
+        .function("gridPixels", &JsSession::gridPixels)
         .function("gridDigest", &JsSession::gridDigest)
         .function("graphSummary", &JsSession::graphSummary)
         .function("graphJson", &JsSession::graphJson)

@@ -109,13 +109,14 @@ const commands = {
   async motionFrames({ index }) {
     return check(session.motionFrames(index));
   },
-  // The summary (nodes and edges for the graph view) and the grid picture the build painted.
+  // The summary (nodes and edges for the graph view) and the grid picture the build painted (raw
+  // RGB: the page draws it as it is).
   async buildGraph({ params }, progress) {
     const t0 = now();
     const summary = check(session.buildGraph(JSON.stringify(params ?? {}), (stage, fraction) => progress({ stage, fraction })));
     const t1 = now();
-    const grid = check(session.gridImage());
-    // core: the build call alone (what the CLI's stage timings cover), then the picture's PNG
+    const grid = check(session.gridPixels());
+    // core: the build call alone (what the CLI's stage timings cover), then the picture's pixels
     return { summary, grid, gridPasses: gridPasses(), core: { buildSeconds: (t1 - t0) / 1000, pictureSeconds: (now() - t1) / 1000 } };
   },
   // A graph built by mograph-server (graph_io binary from GET /api/graphs/{id}/graph): no picture

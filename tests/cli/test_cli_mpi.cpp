@@ -35,8 +35,9 @@ void expect_same_bytes_sharded(const std::string& inputs) {
         const std::string file = dir + "np" + std::to_string(n) + ".bin";
         ASSERT_EQ(run(mpirun(n) + " graph build " + inputs + " -o " + file, out), 0) << out;
         EXPECT_NE(out.find("sharded over " + std::to_string(n) + " rank"), std::string::npos) << out;
-        for (int r = 0; r < n; ++r)  // every rank says what it computed and sent
+        for (int r = 0; r < n; ++r)  // every rank says what it computed, how fast, and what it sent
             EXPECT_NE(out.find("rank " + std::to_string(r) + ":"), std::string::npos) << out;
+        EXPECT_NE(out.find("pairs/s), sent "), std::string::npos) << out;
         EXPECT_TRUE(read_file(file) == one) << "-np " << n << " wrote other bytes than one process\n" << out;
     }
 }

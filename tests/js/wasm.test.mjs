@@ -127,6 +127,19 @@ test('one grid pass per graph build: the picture comes from the build itself', (
   assert.equal(grid.distances.length, grid.width * grid.height);
   assert.ok(grid.distances.every((d) => Number.isFinite(d) && d >= 0));
   assert.deepEqual([...grid.png.slice(1, 4)].map((c) => String.fromCharCode(c)).join(''), 'PNG');
+  // The raw pixels the page draws: marks in their two colours, every other pixel the grey of
+  // its distance (sqrt of the distance over the grey scale, dark = similar).
+  const px = ok(s.gridPixels());
+  assert.equal(px.rgb.length, grid.width * grid.height * 3);
+  let red = 0, green = 0;
+  for (let p = 0; p < grid.width * grid.height; p++) {
+    const [r, g, b] = px.rgb.slice(3 * p, 3 * p + 3);
+    if (r === 230 && g === 0 && b === 0) red++;
+    else if (r === 0 && g === 200 && b === 0) green++;
+    else assert.deepEqual([r, g, b], Array(3).fill(Math.round(255 * Math.sqrt(Math.min(1, px.distances[p] / px.grey_scale)))), `pixel ${p}`);
+  }
+  assert.ok(red > 0 && red <= grid.selected && green > 0, `${red} red, ${green} green`);
+  assert.equal(M.gridPasses(), before + 1, 'the pixels cost no second pass either');
   assert.ok(grid.local_minima > grid.selected && grid.selected > 0, JSON.stringify(summary.grid));
   // A graph loaded from bytes (the server's, the CLI's) has no picture here and costs no pass.
   const t = new M.Session();

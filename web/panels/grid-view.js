@@ -2,8 +2,21 @@
 // pass (grey distances, local minima green, selected transitions red); hovering shows the frame
 // pair and its distance, clicking a red point (a selected transition) previews it (onPick). Marks
 // differ by shape as well as colour: minima are rings, transitions crosses. The same picture
-// comes from the worker (browser mode) or from mograph-server's grid.png and grid.f32 (server mode).
+// comes from the worker (browser mode: raw pixels) or from mograph-server's grid.png and grid.f32
+// (server mode).
 export const MARK_SHAPES = { 1: 'ring', 2: 'cross' };
+
+// Opaque RGBA pixels from RGB ones.
+function rgbImage(rgb, width, height) {
+  const img = new ImageData(width, height);
+  for (let p = 0, q = 0; p < width * height; p++, q += 3) {
+    img.data[4 * p] = rgb[q];
+    img.data[4 * p + 1] = rgb[q + 1];
+    img.data[4 * p + 2] = rgb[q + 2];
+    img.data[4 * p + 3] = 255;
+  }
+  return img;
+}
 
 export class GridView {
   constructor(canvas, note, onPick = null) {
@@ -81,14 +94,18 @@ export class GridView {
   // grid: the core's grid_json fields {width, height, block, window_frames, grey_scale,
   // local_minima, selected, offset} plus png (bytes) and distances (Float32Array, per pixel the
   // minimum of its block); clipNames: the graph's clips.
+  // The colours come as png (the server's grid.png) or as rgb (the worker's raw pixels,
+  // height x width x 3: no PNG to encode and decode).
   async setGrid(grid, clipNames = []) {
     this.grid = grid;
     this.clipNames = clipNames;
-    const bmp = await createImageBitmap(new Blob([grid.png], { type: 'image/png' }));
+    const bmp = grid.rgb ? rgbImage(grid.rgb, grid.width, grid.height)
+      : await createImageBitmap(new Blob([grid.png], { type: 'image/png' }));
     this.canvas.width = bmp.width;
     this.canvas.height = bmp.height;
     this.g.imageSmoothingEnabled = false;
-    this.g.drawImage(bmp, 0, 0);
+    if (bmp instanceof ImageData) this.g.putImageData(bmp, 0, 0);
+    else this.g.drawImage(bmp, 0, 0);
     // Marks are the only coloured pixels (grey has r = g = b; green is (0, 200, 0), red
     // (230, 0, 0)). They are single pixels of a large grid: draw a shape around each so they can
     // be seen, and told apart without colour: a ring for a local minimum, a cross for a transition.
