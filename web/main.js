@@ -542,14 +542,17 @@ $('trail-toggle').onchange = () => view?.setTrail($('trail-toggle').checked);
 let lastT = performance.now();
 function frame(t) {
   status.rafCount++;
+  requestAnimationFrame(frame);
   const dt = Math.min(0.1, (t - lastT) / 1000);
   lastT = t;
   const f = playback.tick(dt);
   if (view) {
-    if (clip) view.showFrame(f);
+    // a frame index the view does not show yet (the view draws only after a change)
+    if (clip && (view.clip !== clip || view.frame !== Math.max(0, Math.min(clip.frames - 1, Math.floor(f))))) view.showFrame(f);
     if (status.steering) {  // the arrow follows the compass at once, before the next edge starts
       view.arrow.visible = true;
       view.arrow.setDirection(new (view.arrow.position.constructor)(Math.cos(steerAngle), 0, Math.sin(steerAngle)));
+      view.invalidate();
     }
     view.render();
     status.framesDrawn = view.framesDrawn;
@@ -562,7 +565,6 @@ function frame(t) {
   status.graphView = graphPanel.state();
   status.workerMessages = worker.received;
   curve.draw();
-  requestAnimationFrame(frame);
 }
 requestAnimationFrame(frame);
 

@@ -2,7 +2,7 @@
 // the walker's graph at start (the module's first call), then trains exp 1 for 10000 episodes (its
 // first training run). Native: the CLI's own stage timings for the same build and training (no
 // process start or file writing). Prints the page's figures per run and the ratios, as the page
-// sees them (messages, the grid picture's PNG, the learning curve's updates included) and for the
+// sees them (messages, the grid picture, the learning curve's updates included) and for the
 // core calls alone (like for like with the CLI's stage timings); asserts nothing (timings vary).
 //   node tests/js/bench-cold-browser.mjs [runs (default 3)]
 import { existsSync } from 'node:fs';
@@ -17,7 +17,9 @@ const cli = process.env.MOGRAPH_CLI ?? resolve(repoRoot, 'build/release/mograph'
 if (!existsSync(cli)) throw new Error(`native CLI not found: ${cli}`);
 
 async function pageRun(url) {
-  const browser = await launch();  // a fresh browser: nothing compiled or cached yet
+  // a fresh browser: nothing compiled or cached yet. $MOGRAPH_JS_FLAGS: V8 flags, to see what
+  // the tiers cost (e.g. --no-liftoff); a user's browser runs the defaults.
+  const browser = await launch(process.env.MOGRAPH_JS_FLAGS ? [`--js-flags=${process.env.MOGRAPH_JS_FLAGS}`] : []);
   try {
     const page = await browser.newPage();
     const t0 = Date.now();

@@ -87,13 +87,56 @@ test('the skeleton is drawn (screenshot pixels with and without it)', async () =
   // The character (panels/character.js, the default look) and the stick figure both go.
   const look = () => page.evaluate(() => { const v = window.app.view; return [v.bones, v.joints, v.boneMeshes, v.character.group].map((o) => o.visible); });
   const shown = await look();
-  await page.evaluate(() => { const v = window.app.view; v.bones.visible = v.joints.visible = v.boneMeshes.visible = v.character.group.visible = false; });
+  // (the view draws after a change it is told of: invalidate(), as the page's own toggles do)
+  await page.evaluate(() => { const v = window.app.view; v.bones.visible = v.joints.visible = v.boneMeshes.visible = v.character.group.visible = false; v.invalidate(); });
   await page.waitForTimeout(100);
   const without = await view.screenshot();
   await page.evaluate((on) => { const v = window.app.view; [v.bones.visible, v.joints.visible, v.boneMeshes.visible, v.character.group.visible] = on; window.app.playback.play(); }, shown);
   const n = await differingPixels(withSkeleton, without);
   assert.ok(n > 1500, `only ${n} skeleton pixels`);
   await page.locator('#view-panel').screenshot({ path: `${shots}/view3d.png` });
+});
+
+test('the 3D view draws only after a change: a paused page stops drawing, a toggle or a drag redraws', async () => {
+  await idle();
+  await page.evaluate(() => window.app.playback.pause());
+  await page.waitForTimeout(700);  // the camera's damping settles
+  const count = () => page.evaluate(() => ({ raf: window.appStatus.rafCount, drawn: window.app.view.framesDrawn }));
+  // DOM writes repaint the page too (software rendering: the GPU process at 1.7 of 2 cores
+  // while a paused page rewrote its frame counter every animation frame): none while paused.
+  await page.evaluate(() => {
+    window.__mutations = [];
+    new MutationObserver((m) => window.__mutations.push(...m.map((r) => `${r.type} ${r.target.id || r.target.parentElement?.id || r.target.nodeName}`)))
+      .observe(document.body, { subtree: true, childList: true, attributes: true, characterData: true });
+  });
+  const a = await count();
+  await page.waitForTimeout(2000);
+  const b = await count();
+  const frames = b.raf - a.raf, draws = b.drawn - a.drawn;
+  const mutations = await page.evaluate(() => window.__mutations);
+  console.log(`# paused for 2 s: ${frames} animation frames, ${draws} draws, ${mutations.length} DOM changes`);
+  assert.ok(frames >= 20, `only ${frames} animation frames in 2 s`);
+  assert.ok(draws <= 1, `${draws} draws in 2 s of a paused page`);
+  assert.deepEqual(mutations.slice(0, 5), [], `${mutations.length} DOM changes in 2 s of a paused page`);
+  // The trail toggle (a change the view is told of) is drawn at the next animation frame.
+  const view = page.locator('#view3d');
+  const before = await view.screenshot();
+  await page.click('#trail-toggle');
+  await page.waitForTimeout(150);
+  const toggled = await view.screenshot();
+  await page.click('#trail-toggle');
+  assert.ok((await differingPixels(before, toggled)) > 50, 'the trail toggle was not drawn');
+  // Dragging orbits the camera: drawn while it moves.
+  const c = await count();
+  const box = await view.boundingBox();
+  await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+  await page.mouse.down();
+  await page.mouse.move(box.x + box.width / 2 + 120, box.y + box.height / 2, { steps: 8 });
+  await page.mouse.up();
+  await page.waitForTimeout(300);
+  const d = await count();
+  assert.ok(d.drawn - c.drawn >= 3, `${d.drawn - c.drawn} draws while the camera was dragged`);
+  await page.evaluate(() => window.app.playback.play());
 });
 
 test('training exp 1 with 2000 episodes fills the learning curve', async () => {

@@ -132,6 +132,8 @@ async function checkLoaded(t, file, entry, bin) {
 }
 
 async function shoot(name, frame) {
+  // Info messages (they go after 6 s) would lie over the view in some shots and not in others.
+  await page.evaluate(() => document.querySelectorAll('#messages .message.info').forEach((m) => m.remove()));
   await page.evaluate((f) => { const p = window.app.playback; p.pause(); p.time = f / p.fps; }, frame);
   await page.waitForTimeout(300);
   const png = await page.locator('#view-panel').screenshot({ path: `${shots}/${name}.png` });

@@ -237,7 +237,7 @@ export class Character {
     }
   }
 
-  setLines(on) { this.lines = on; this.#visibility(); }
+  setLines(on) { this.lines = on; this.#visibility(); this.view.invalidate?.(); }
 
   // Character: capsules, no stick figure. Line skeleton: the view's lines and joints as before.
   // Markers (C3D) have no bones: the view's spheres stay.

@@ -40,12 +40,17 @@ export class Playback {
         else { this.time = end; this.onEnd?.(); }
       }
     }
-    this.scrub.value = String(this.frame);
+    const at = String(this.frame);
+    if (this.scrub.value !== at) this.scrub.value = at;
     this.#label();
     return this.frame;
   }
 
+  // The DOM is written only when the text changes, and the time shown is the frame's, so it
+  // changes at the clip's rate: every write repaints the page, which in software rendering kept
+  // the GPU process at 1.7 of 2 cores on a paused page.
   #label() {
-    this.counter.textContent = `${this.frames ? this.frame + 1 : 0} / ${this.frames}  ·  ${(this.time).toFixed(2)} s`;
+    const text = `${this.frames ? this.frame + 1 : 0} / ${this.frames}  ·  ${(this.frames ? this.frame / this.fps : 0).toFixed(2)} s`;
+    if (text !== this.counter.textContent) this.counter.textContent = text;
   }
 }

@@ -1,7 +1,7 @@
 // 3D view: the skeleton (bones + joints) or markers on a checker floor, the root trajectory as a
 // line, an arrow for the target direction, OrbitControls and an optional follow camera.
 // Public surface: setClip(clip), showFrame(f), setOverlay(clip | null), setFollow(on),
-// setTrail(on), render(), camera, arrow, framesDrawn, webglVersion.
+// setTrail(on), invalidate(), render(), camera, arrow, framesDrawn, webglVersion.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/OrbitControls.js';
 import { SkeletonOverlay } from './skeleton-overlay.js';
@@ -37,6 +37,7 @@ export class View3D {
     this.controls.enableDamping = true;
     this.follow = true;
     this.framesDrawn = 0;
+    this.needsDraw = true;  // render() draws only after a change (see there)
 
     this.scene.add(new THREE.HemisphereLight('#ffffff', '#8a93a0', 2.2));
     const sun = new THREE.DirectionalLight('#ffffff', 1.4);
@@ -77,6 +78,7 @@ export class View3D {
     this.renderer.setSize(w, h, false);
     this.camera.aspect = w / h;
     this.camera.updateProjectionMatrix();
+    this.needsDraw = true;
   }
 
   // clip: {joints, frames, fps, parents: Int32Array, xyz: Float32Array, trajectory?, target?}
@@ -174,6 +176,7 @@ export class View3D {
       }
     }
     this.lastRoot = root;
+    this.needsDraw = true;
   }
 
   // A second skeleton over the first for the same frame index (hidden past its last frame);
@@ -181,14 +184,24 @@ export class View3D {
   setOverlay(clip) { this.overlay.set(clip); if (this.clip) this.showFrame(this.frame ?? 0); }
 
   setFollow(on) { this.follow = on; this.lastRoot = null; if (this.clip) this.showFrame(this.frame ?? 0); }
-  setTrail(on) { this.trail.visible = on; }
+  setTrail(on) { this.trail.visible = on; this.needsDraw = true; }
   setTarget(angle) {  // live steering: arrow at the root, angle from +x toward +z
     this.steerAngle = angle;
+    this.needsDraw = true;
   }
+  // Whoever changes the scene from outside (the steering arrow, the character's looks) says so.
+  invalidate() { this.needsDraw = true; }
 
+  // Draws only when something changed: a new frame shown, the camera moving (the controls'
+  // damping included), invalidate(). Each draw repaints the page, costly where WebGL runs in
+  // software (headless Chromium: SwiftShader); drawing every animation frame kept the GPU
+  // process busy on a paused page. Returns whether it drew.
   render() {
-    this.controls.update();
+    const moved = this.controls.update();
+    if (!moved && !this.needsDraw) return false;
+    this.needsDraw = false;
     this.renderer.render(this.scene, this.camera);
     this.framesDrawn++;
+    return true;
   }
 }
