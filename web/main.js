@@ -547,8 +547,9 @@ function frame(t) {
   lastT = t;
   const f = playback.tick(dt);
   if (view) {
-    // a frame index the view does not show yet (the view draws only after a change)
-    if (clip && (view.clip !== clip || view.frame !== Math.max(0, Math.min(clip.frames - 1, Math.floor(f))))) view.showFrame(f);
+    // only a frame the view does not show yet (f is playback's clamped index; the view draws
+    // only after a change)
+    if (clip && (view.clip !== clip || view.frame !== f)) view.showFrame(f);
     if (status.steering) {  // the arrow follows the compass at once, before the next edge starts
       view.arrow.visible = true;
       view.arrow.setDirection(new (view.arrow.position.constructor)(Math.cos(steerAngle), 0, Math.sin(steerAngle)));
