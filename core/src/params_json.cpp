@@ -393,11 +393,29 @@ json grid_json(const GridImage& g) {
             {"offset", g.offset}};
 }
 
+// Per-element objects of the summary and the graph file are built with emplace: each value is
+// made in place, where an initializer list makes and destroys a [key, value] array per field
+// (~16 json destructions per value). That mattered in the browser's threaded module: its
+// exceptions are JavaScript ones, so every destruction there was a call out to JavaScript and
+// back (129k of them for the walker's summary, most of the first graph build's cost).
 json edge_json(const GraphEdge& e) {
-    return {{"from", e.from}, {"to", e.to}, {"kind", e.kind == EdgeKind::Original ? "original" : "transition"},
-            {"clip_a", e.clip_a}, {"a_first", e.a_first}, {"a_last", e.a_last}, {"clip_b", e.clip_b},
-            {"b_first", e.b_first}, {"b_last", e.b_last}, {"frames", e.frames}, {"duration", e.duration},
-            {"dx", e.dx}, {"dz", e.dz}, {"dyaw", e.dyaw}, {"distance", e.distance}};
+    json o = json::object();
+    o.emplace("from", e.from);
+    o.emplace("to", e.to);
+    o.emplace("kind", e.kind == EdgeKind::Original ? "original" : "transition");
+    o.emplace("clip_a", e.clip_a);
+    o.emplace("a_first", e.a_first);
+    o.emplace("a_last", e.a_last);
+    o.emplace("clip_b", e.clip_b);
+    o.emplace("b_first", e.b_first);
+    o.emplace("b_last", e.b_last);
+    o.emplace("frames", e.frames);
+    o.emplace("duration", e.duration);
+    o.emplace("dx", e.dx);
+    o.emplace("dz", e.dz);
+    o.emplace("dyaw", e.dyaw);
+    o.emplace("distance", e.distance);
+    return o;
 }
 
 namespace {
@@ -423,6 +441,8 @@ std::vector<std::vector<std::pair<int, int>>> kept_frames(const MotionGraph& g) 
 
 json graph_summary_json(const MotionGraph& g, const GraphBuildReport* report, const GridImage* grid) {
     json clips = json::array(), nodes = json::array(), edges = json::array();
+    nodes.get_ref<json::array_t&>().reserve(g.nodes.size());
+    edges.get_ref<json::array_t&>().reserve(g.edges.size());
     const auto kept = kept_frames(g);
     for (size_t c = 0; c < g.clips.size(); ++c) {
         json ranges = json::array();
@@ -430,7 +450,12 @@ json graph_summary_json(const MotionGraph& g, const GraphBuildReport* report, co
         const Motion& m = g.clips[c];
         clips.push_back({{"name", m.name}, {"frames", m.frames()}, {"fps", m.fps}, {"kept_frames", ranges}});
     }
-    for (const GraphNode& v : g.nodes) nodes.push_back({{"clip", v.clip}, {"frame", v.frame}});
+    for (const GraphNode& v : g.nodes) {
+        json o = json::object();
+        o.emplace("clip", v.clip);
+        o.emplace("frame", v.frame);
+        nodes.push_back(std::move(o));
+    }
     int transitions = 0;
     long original_frames = 0;
     for (const GraphEdge& e : g.edges) {
@@ -441,7 +466,7 @@ json graph_summary_json(const MotionGraph& g, const GraphBuildReport* report, co
     json j = {{"version", MotionGraph::kFormatVersion}, {"params", graph_params_json(g.params)},
               {"node_count", g.node_count()}, {"edge_count", g.edge_count()}, {"transition_count", transitions},
               {"clip_count", int(g.clips.size())}, {"frames_in_original_edges", original_frames},
-              {"clips", clips}, {"nodes", nodes}, {"edges", edges}};
+              {"clips", std::move(clips)}, {"nodes", std::move(nodes)}, {"edges", std::move(edges)}};
     if (report) j["report"] = report_json(*report);
     if (grid) j["grid"] = grid_json(*grid);
     return j;

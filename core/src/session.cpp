@@ -319,11 +319,17 @@ nlohmann::json Session::train_chunk(int n) {
     QLearner& L = *impl_->learner;
     L.train_some(n);
     const std::vector<double>& r = L.returns();
-    std::vector<double> fresh(r.begin() + long(impl_->returns_reported), r.end());
+    nlohmann::json fresh(std::vector<double>(r.begin() + long(impl_->returns_reported), r.end()));
     impl_->returns_reported = r.size();
     impl_->policy = std::make_unique<Policy>(L.policy());
-    return {{"done", L.episodes_done()}, {"total", L.total_episodes()}, {"finished", L.done()},
-            {"steps", L.steps_done()}, {"returns", fresh}};
+    // emplace, not an initializer list: no temporary json per value (see params_json.cpp's edge_json)
+    nlohmann::json out = nlohmann::json::object();
+    out.emplace("done", L.episodes_done());
+    out.emplace("total", L.total_episodes());
+    out.emplace("finished", L.done());
+    out.emplace("steps", L.steps_done());
+    out.emplace("returns", std::move(fresh));
+    return out;
 }
 
 std::string Session::q_hash() const { return impl_->policy ? q_table_hash(*impl_->policy) : std::string(); }
