@@ -160,7 +160,20 @@ public:
     val startTraining(const std::string& spec) {
         return guarded([&] { return json_val(s_.start_training(parse(spec))); });
     }
-    val trainChunk(int n) { return guarded([&] { return json_val(s_.train_chunk(n)); }); }
+    // train_chunk's fields, made here from plain data rather than through json: the threaded
+    // module's exceptions are JavaScript ones, and every json value cost a call out and back.
+    val trainChunk(int n) {
+        return guarded([&] {
+            const mograph::Session::Chunk c = s_.train_some(n);
+            val o = val::object();
+            o.set("done", double(c.done));
+            o.set("total", double(c.total));
+            o.set("finished", c.finished);
+            o.set("steps", double(c.steps));
+            o.set("returns", val::global("Array").call<val>("from", typed_copy("Float64Array", c.returns)));
+            return o;
+        });
+    }
     std::string qHash() { return s_.q_hash(); }
     val loadPolicy(const std::string& policy) {
         return guarded([&] { return json_val(s_.load_policy(parse(policy))); });

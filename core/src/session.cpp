@@ -313,23 +313,27 @@ nlohmann::json Session::start_training(const nlohmann::json& spec) {
     return out;
 }
 
-nlohmann::json Session::train_chunk(int n) {
+Session::Chunk Session::train_some(int n) {
     if (!impl_->learner) throw InputError("no training started");
     if (n <= 0) throw InputError("train_chunk needs a positive episode count");
     QLearner& L = *impl_->learner;
     L.train_some(n);
     const std::vector<double>& r = L.returns();
-    nlohmann::json fresh(std::vector<double>(r.begin() + long(impl_->returns_reported), r.end()));
+    Chunk c;
+    c.returns.assign(r.begin() + long(impl_->returns_reported), r.end());
     impl_->returns_reported = r.size();
     impl_->policy = std::make_unique<Policy>(L.policy());
-    // emplace, not an initializer list: no temporary json per value (see params_json.cpp's edge_json)
-    nlohmann::json out = nlohmann::json::object();
-    out.emplace("done", L.episodes_done());
-    out.emplace("total", L.total_episodes());
-    out.emplace("finished", L.done());
-    out.emplace("steps", L.steps_done());
-    out.emplace("returns", std::move(fresh));
-    return out;
+    c.done = L.episodes_done();
+    c.total = L.total_episodes();
+    c.finished = L.done();
+    c.steps = L.steps_done();
+    return c;
+}
+
+nlohmann::json Session::train_chunk(int n) {
+    Chunk c = train_some(n);
+    return {{"done", c.done}, {"total", c.total}, {"finished", c.finished}, {"steps", c.steps},
+            {"returns", std::move(c.returns)}};
 }
 
 std::string Session::q_hash() const { return impl_->policy ? q_table_hash(*impl_->policy) : std::string(); }

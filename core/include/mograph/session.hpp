@@ -68,6 +68,14 @@ public:
     // Runs up to n more episodes. Returns {done, total, finished, steps, returns: [...] per
     // episode run in this chunk}.
     nlohmann::json train_chunk(int n);
+    // The same run and fields as plain data: the browser's worker calls this tens of times per
+    // training, and its threaded module pays a call out to JavaScript per json value built.
+    struct Chunk {
+        int64_t done = 0, total = 0, steps = 0;
+        bool finished = false;
+        std::vector<double> returns;  // per episode run in this chunk
+    };
+    Chunk train_some(int n);
     std::string q_hash() const;  // hex FNV-1a of the Q-table; "" when not trained
     // Use a policy trained elsewhere: the server's GET /api/policies/{id} (its "request" gives
     // the reward joint, its first_episode / last_episode the training episodes that
