@@ -152,3 +152,23 @@ TEST(ValueIteration, BadParametersAreClearErrors) {
     EXPECT_THROW(value_iteration_fixed_direction(env, 0.0, p), InputError);
     EXPECT_THROW(model_mean_reward(env, std::vector<double>(5, 0.0), 10), InputError);
 }
+
+// Paper mode has no bins (the environment makes no bin tables for it): the relative model's
+// value iteration and mean reward say so instead of reading tables that are not there.
+TEST(ValueIteration, APaperModeEnvironmentIsAClearError) {
+    MotionGraph g = steerable();
+    EnvOptions eo;
+    eo.mode = StateMode::Paper;
+    const Environment paper(g, eo);
+    try {
+        value_iteration_relative(paper, ViParams{});
+        FAIL() << "value iteration ran on a paper-mode environment";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("relative mode"), std::string::npos) << e.what();
+    }
+    EXPECT_THROW(model_mean_reward(paper, std::vector<double>(size_t(paper.bins()) * paper.edges(), 0.0), 10), InputError);
+    // the same graph in relative mode still works
+    eo.mode = StateMode::Relative;
+    const Environment rel(g, eo);
+    EXPECT_NO_THROW(value_iteration_relative(rel, ViParams{}));
+}

@@ -147,6 +147,9 @@ Environment::Environment(const MotionGraph& g, const EnvOptions& opt) : g_(&g), 
         start_[n] = p;
     }
 
+    // Paper mode has no bins: the tables would cost bins x edges trig for nothing (and in the
+    // browser this loop made V8 optimize the whole constructor while training began).
+    if (opt_.mode != StateMode::Relative) return;
     const int B = opt_.bins;
     next_bin_.resize(size_t(B) * E);
     bin_reward_.resize(size_t(B) * E);

@@ -61,6 +61,7 @@ ViResult iterate(const Environment& env, int C, const ViParams& p, R reward, N n
 }  // namespace
 
 ViResult value_iteration_relative(const Environment& env, const ViParams& p) {
+    if (env.options().mode != StateMode::Relative) throw InputError("value iteration: the environment is not in relative mode");
     return iterate(env, env.bins(), p, [&](int c, int e) { return env.bin_reward(c, e); },
                    [&](int c, int e) { return env.next_bin(c, e); });
 }
@@ -89,6 +90,7 @@ Policy vi_policy(const Environment& env, const ViResult& r) {
 double model_mean_reward(const Environment& env, const std::vector<double>& q, int steps) {
     const MotionGraph& g = env.graph();
     const int E = env.edges();
+    if (env.options().mode != StateMode::Relative) throw InputError("model_mean_reward: the environment is not in relative mode");
     if (q.size() != size_t(env.bins()) * size_t(E)) throw InputError("model_mean_reward: Q-table size does not match");
     Policy p;
     p.mode = StateMode::Relative;

@@ -114,6 +114,7 @@ public:
     int bins() const { return opt_.bins; }
     int bin_of(double rho) const;
     double bin_centre(int b) const;
+    // The tables below exist in relative mode only (paper mode has no bins).
     int next_bin(int b, int e) const { return next_bin_[size_t(b) * edges() + e]; }
     // Reward of edge e in bin b, computed at the bin's centre angle.
     double bin_reward(int b, int e) const { return bin_reward_[size_t(b) * edges() + e]; }
