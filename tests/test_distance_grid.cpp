@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <array>
 #include <map>
 #include <thread>
@@ -288,6 +289,16 @@ TEST(DistanceGrid, BadInput) {
     PointClouds nan = w;
     nan.xyz[size_t(3) * nan.points * 3 + 4] = std::nanf("");
     expect_error({w, nan}, 10, "frame 3 of clip 1 has a non-finite coordinate");
+    // infinities too, also when one cancels the other in a sum (+inf + -inf is NaN), and the
+    // largest floats, which are finite, are no error
+    PointClouds inf = w;
+    inf.xyz[size_t(5) * inf.points * 3] = std::numeric_limits<float>::infinity();
+    expect_error({inf}, 10, "frame 5 of clip 0 has a non-finite coordinate");
+    inf.xyz[size_t(7) * inf.points * 3 + 1] = -std::numeric_limits<float>::infinity();
+    expect_error({inf}, 10, "frame 5 of clip 0 has a non-finite coordinate");
+    PointClouds big = w;
+    for (float& v : big.xyz) v = std::numeric_limits<float>::max();
+    EXPECT_NO_THROW(check_clips({big}, 10));
     PointClouds fewer = w;
     fewer.points = 3;
     fewer.weight.resize(3);

@@ -98,13 +98,19 @@ void check_clips(const std::vector<PointClouds>& clips, int window) {
             sum += w;
         }
         if (!(sum > 0)) throw InputError("distance grid: all point weights are zero");
-        for (int f = 0; f < pc.frames; ++f) {
-            const float* x = pc.frame(f);
-            for (int i = 0; i < 3 * pc.points; ++i)
-                if (!std::isfinite(x[i]))
-                    throw InputError("distance grid: frame " + std::to_string(f) + " of clip " + std::to_string(c) +
-                                     " has a non-finite coordinate");
-        }
+        // One sum first: NaN or an infinity anywhere makes it non-finite, and floats summed in a
+        // double cannot overflow. Only then look for the frame to name. (A short loop: in the
+        // browser the per-value test made V8 optimize this whole function on every build.)
+        double sum_xyz = 0;
+        for (float v : pc.xyz) sum_xyz += v;
+        if (!std::isfinite(sum_xyz))
+            for (int f = 0; f < pc.frames; ++f) {
+                const float* x = pc.frame(f);
+                for (int i = 0; i < 3 * pc.points; ++i)
+                    if (!std::isfinite(x[i]))
+                        throw InputError("distance grid: frame " + std::to_string(f) + " of clip " + std::to_string(c) +
+                                         " has a non-finite coordinate");
+            }
     }
 }
 
