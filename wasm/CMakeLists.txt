@@ -8,10 +8,17 @@
 set(MOGRAPH_WASM_EH -fwasm-exceptions)
 target_compile_options(mograph_core PRIVATE ${MOGRAPH_WASM_EH})
 
+# Binaryen inlines every function that has one caller, however large, undoing the core's
+# noinline marks: the graph build's stages became one 28 KB function (the walker generator 19 KB)
+# whose loops spent V8's tier-up budget, so V8 optimized each in the background (~100 ms of CPU
+# apiece here, more in Chromium) while the first build and training ran, for code that runs once.
+# Large one-caller functions stay functions; LLVM has already inlined what is hot.
+set(MOGRAPH_WASM_INLINING "-sBINARYEN_EXTRA_PASSES=--one-caller-inline-max-function-size=200")
+
 add_executable(mograph_wasm bindings.cpp)
 target_link_libraries(mograph_wasm PRIVATE mograph_core)
 target_compile_options(mograph_wasm PRIVATE ${MOGRAPH_WASM_EH} -Wall -Wextra)
-target_link_options(mograph_wasm PRIVATE ${MOGRAPH_WASM_EH} --bind -O3
+target_link_options(mograph_wasm PRIVATE ${MOGRAPH_WASM_EH} --bind -O3 ${MOGRAPH_WASM_INLINING}
   -sMODULARIZE=1 -sEXPORT_ES6=1 -sEXPORT_NAME=createMograph
   -sENVIRONMENT=web,worker,node -sALLOW_MEMORY_GROWTH=1 -sMAXIMUM_MEMORY=2GB
   -sINITIAL_MEMORY=64MB)
@@ -48,7 +55,7 @@ if(MOGRAPH_WASM_THREADS)
   add_executable(mograph_wasm_mt bindings.cpp)
   target_link_libraries(mograph_wasm_mt PRIVATE mograph_core_mt)
   target_compile_options(mograph_wasm_mt PRIVATE ${MOGRAPH_WASM_MT_EH} -Wall -Wextra -pthread)
-  target_link_options(mograph_wasm_mt PRIVATE ${MOGRAPH_WASM_MT_EH} --bind -O3 -pthread
+  target_link_options(mograph_wasm_mt PRIVATE ${MOGRAPH_WASM_MT_EH} --bind -O3 ${MOGRAPH_WASM_INLINING} -pthread
     "-sPTHREAD_POOL_SIZE=${MOGRAPH_POOL}"
     -sMODULARIZE=1 -sEXPORT_ES6=1 -sEXPORT_NAME=createMograph
     -sENVIRONMENT=web,worker,node -sALLOW_MEMORY_GROWTH=1 -sMAXIMUM_MEMORY=2GB

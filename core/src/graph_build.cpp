@@ -16,6 +16,9 @@
 
 namespace mograph {
 
+// The stages below are noinline so that build_motion_graph stays a short function that calls
+// them: a WASM engine optimizes a function once its loops have run long enough, and one body
+// holding every stage's loops was optimized, at great cost, after its only call (wasm/CMakeLists.txt).
 namespace {
 double seconds_since(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -58,7 +61,7 @@ void check_clip(const Motion& m, size_t c, const Motion& first) {
     for (auto& jt : m.skeleton.joints)
         if (!jt.offset.allFinite()) throw InputError(who + ": offset of joint '" + jt.name + "' is not a finite number");
 }
-void check_inputs(const std::vector<Motion>& input, const GraphParams& params) {
+[[gnu::noinline]] void check_inputs(const std::vector<Motion>& input, const GraphParams& params) {
     check_params(params);
     if (input.empty()) throw InputError("graph: no clips given");
     for (size_t c = 0; c < input.size(); ++c) check_clip(input[c], c, input[0]);
@@ -83,7 +86,7 @@ struct StageClock {
 
 // 1. Resample every clip to params.fps (clips already at that rate move in, uncopied); each must
 // hold a whole window and blend.
-std::vector<Motion> resample_clips(std::vector<Motion>& input, double fps, int need, const Progress& progress) {
+[[gnu::noinline]] std::vector<Motion> resample_clips(std::vector<Motion>& input, double fps, int need, const Progress& progress) {
     std::vector<Motion> out;
     out.reserve(input.size());
     for (size_t c = 0; c < input.size(); ++c) {
@@ -99,7 +102,7 @@ std::vector<Motion> resample_clips(std::vector<Motion>& input, double fps, int n
 }
 
 // 2. Point clouds (all joints and end sites, weight 1).
-std::vector<PointClouds> clip_points(const std::vector<Motion>& clips, const Progress& progress) {
+[[gnu::noinline]] std::vector<PointClouds> clip_points(const std::vector<Motion>& clips, const Progress& progress) {
     std::vector<PointClouds> clouds;
     for (size_t c = 0; c < clips.size(); ++c) {
         clouds.push_back(motion_points(clips[c]));
@@ -109,7 +112,7 @@ std::vector<PointClouds> clip_points(const std::vector<Motion>& clips, const Pro
 }
 
 // Selected transitions whose blend fits inside both clips: a[i, i+k-1] into b[j-k+1, j].
-std::vector<Transition> usable_transitions(const std::vector<Transition>& selected, const std::vector<Motion>& clips,
+[[gnu::noinline]] std::vector<Transition> usable_transitions(const std::vector<Transition>& selected, const std::vector<Motion>& clips,
                                            int k_blend, GraphBuildReport& report) {
     std::vector<Transition> usable;
     usable.reserve(selected.size());
@@ -141,7 +144,7 @@ struct NodeIndex {
     }
 };
 
-NodeIndex place_nodes(MotionGraph& g, const std::vector<Transition>& usable) {
+[[gnu::noinline]] NodeIndex place_nodes(MotionGraph& g, const std::vector<Transition>& usable) {
     NodeIndex ix;
     ix.frames.resize(g.clips.size());
     ix.first.assign(g.clips.size(), 0);
@@ -161,7 +164,7 @@ NodeIndex place_nodes(MotionGraph& g, const std::vector<Transition>& usable) {
 }
 
 // Original pieces: between consecutive nodes of each clip.
-void add_original_edges(MotionGraph& g, const NodeIndex& ix) {
+[[gnu::noinline]] void add_original_edges(MotionGraph& g, const NodeIndex& ix) {
     const double fps = g.params.fps;
     for (size_t c = 0; c < g.clips.size(); ++c) {
         const Motion& m = g.clips[c];
@@ -185,7 +188,7 @@ void add_original_edges(MotionGraph& g, const NodeIndex& ix) {
 
 // Transition clips: a[i, i+k-1] blended into the aligned b[j-k+1, j]. Each edge depends on its
 // transition only, so workers fill disjoint slots (the same bytes on any number of threads).
-void add_transition_edges(MotionGraph& g, const NodeIndex& ix, const std::vector<Transition>& usable, int k_blend,
+[[gnu::noinline]] void add_transition_edges(MotionGraph& g, const NodeIndex& ix, const std::vector<Transition>& usable, int k_blend,
                           int threads, const Progress& progress) {
     const double fps = g.params.fps;
     const size_t first = g.edges.size();
@@ -235,7 +238,7 @@ void add_edges(MotionGraph& g, const std::vector<Transition>& usable, int k_blen
 }
 
 // 5. Keep the largest strongly connected component (no dead ends) and count what survives.
-void prune(MotionGraph& g, GraphBuildReport& report) {
+[[gnu::noinline]] void prune(MotionGraph& g, GraphBuildReport& report) {
     keep_largest_component(g);
     report.nodes_after = g.node_count();
     report.edges_after = g.edge_count();

@@ -269,8 +269,9 @@ struct Body {
     }
 };
 
-// Frame f's pose: pelvis, torso, then each side's arm swing and leg IK.
-void pose_frame(Motion& m, int f, const Body& b, const Figure8& path, const Gait& g, const WalkerBuilder& walker,
+// Frame f's pose: pelvis, torso, then each side's arm swing and leg IK. Not inlined, so that
+// make_walker's frame loop stays small (see graph_build.cpp's stages).
+[[gnu::noinline]] void pose_frame(Motion& m, int f, const Body& b, const Figure8& path, const Gait& g, const WalkerBuilder& walker,
                 double start, double speed) {
     const double s = start + speed * (f / m.fps);
     const double cyc = (s - start) / g.stride;  // gait cycles; left mid-stance at integers
