@@ -48,7 +48,9 @@ QLearner::QLearner(const Environment& env, const Schedule& training, const QPara
     returns_.reserve(size_t(total_));
 }
 
-int QLearner::choose(int node, int ctx) {
+// Inlined into the step loop: it runs once per step (the WASM build keeps large one-caller
+// functions apart, wasm/CMakeLists.txt, and this one is hot).
+[[gnu::always_inline]] inline int QLearner::choose(int node, int ctx) {
     const auto& out = env_->graph().out[node];
     const int k = int(out.size());
     if (p_.epsilon > 0 && rng_.uniform() < p_.epsilon) return out[rng_.below(uint64_t(k))];
