@@ -72,6 +72,20 @@ test('the page loads with a WebGL context and the walker, graph and grid', async
   console.log(`# appStatus.gridPasses ${s.gridPasses} after ${s.browserBuilds} build(s)`);
   assert.deepEqual(pageErrors, []);
   assert.ok((await inkedPixels('#grid-canvas')) > 1000, 'the distance grid is drawn');
+  // Its marks, found in the pixels the page put (no read back from the canvas): red crosses
+  // for selected transitions and green rings for local minima, as many as the picture has.
+  const marks = await page.evaluate(() => {
+    const c = document.querySelector('#grid-canvas');
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let red = 0, green = 0;
+    for (let i = 0; i < d.length; i += 4) {
+      if (d[i] > 150 && d[i + 1] < 60 && d[i + 2] < 60) red++;
+      else if (d[i + 1] > 100 && d[i] < 60 && d[i + 2] < 60) green++;
+    }
+    return { red, green };
+  });
+  console.log(`# grid marks: ${marks.red} red and ${marks.green} green pixels`);
+  assert.ok(marks.red > 500 && marks.green > 2000, `grid marks ${JSON.stringify(marks)}`);  // without marks: 146, 584
   await page.waitForTimeout(500);  // let d3-force settle a little
   assert.ok((await inkedPixels('#graph-canvas')) > 300, 'the graph is drawn');
   await page.locator('#graph-panel').screenshot({ path: `${shots}/graph.png` });

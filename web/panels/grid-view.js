@@ -109,10 +109,12 @@ export class GridView {
     // Marks are the only coloured pixels (grey has r = g = b; green is (0, 200, 0), red
     // (230, 0, 0)). They are single pixels of a large grid: draw a shape around each so they can
     // be seen, and told apart without colour: a ring for a local minimum, a cross for a transition.
-    const d = this.g.getImageData(0, 0, bmp.width, bmp.height).data;
+    // The pixels we put are at hand; reading them back from the canvas is a GPU readback that
+    // took 0.2-0.7 s on first load here (software GL). Only a decoded PNG needs the read.
+    const d = bmp instanceof ImageData ? bmp.data : this.g.getImageData(0, 0, bmp.width, bmp.height).data;
     this.marks = new Uint8Array(bmp.width * bmp.height);
     for (let p = 0; p < this.marks.length; p++) {
-      const [r, g] = [d[p * 4], d[p * 4 + 1]];
+      const r = d[p * 4], g = d[p * 4 + 1];
       if (Math.abs(r - g) > 100) this.marks[p] = r > g ? 2 : 1;  // red: selected, green: local minimum
     }
     this.g.lineWidth = 1;
