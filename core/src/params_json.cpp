@@ -397,7 +397,7 @@ json grid_json(const GridImage& g) {
 // made in place, where an initializer list makes and destroys a [key, value] array per field
 // (~16 json destructions per value). That mattered in the browser's threaded module: its
 // exceptions are JavaScript ones, so every destruction there was a call out to JavaScript and
-// back (129k of them for the walker's summary, most of the first graph build's cost).
+// back (129,866 for the walker's summary; about 27,000 now).
 json edge_json(const GraphEdge& e) {
     json o = json::object();
     o.emplace("from", e.from);
