@@ -65,9 +65,12 @@ bool by_value(const Candidate& x, const Candidate& y) {
 }
 bool by_position(const Candidate& x, const Candidate& y) { return x.row != y.row ? x.row < y.row : x.col < y.col; }
 
-// Histogram bucket of a distance: its float bits (monotone for d >= 0), coarsened.
-constexpr int kBucketShift = 13;
-constexpr size_t kBuckets = (size_t(0x7F800000u) >> kBucketShift) + 1;
+// Histogram bucket of a distance: its float bits (monotone for d >= 0), coarsened to 7 mantissa
+// bits (a bucket spans 0.8 % of its values: beyond what it needs, a second pass keeps only the
+// rest of the cut's bucket). The histogram grows to the largest bucket seen: about 130 KB for distances up to 100,
+// 261 KB at most. The table of 13-bit buckets was 2 MB zeroed per build: 5 ms of the walker's
+// first build in the browser, where that memory is new and memset runs unoptimized.
+constexpr int kBucketShift = 16;
 uint32_t bucket(float d) {
     uint32_t bits;
     std::memcpy(&bits, &d, sizeof bits);
@@ -117,7 +120,7 @@ struct MinimaScratch {
 
 // The local minima of the tile's core (and, with `mirror`, of its transposed tile, from the same
 // values by the column-major rule), not trivial, below the threshold, appended to s.found.
-void tile_candidates(const gridk::Kernel& K, const GridShape& g, const GridTile& t, bool mirror, int rows_a,
+[[gnu::noinline]] void tile_candidates(const gridk::Kernel& K, const GridShape& g, const GridTile& t, bool mirror, int rows_a,
                      int cols_b, MinimaScratch& s) {
     const int k = g.k, jlo = k - 1, jhi = k - 1 + cols_b;
     const bool same = t.clip_a == t.clip_b;
@@ -168,12 +171,16 @@ class CandidateStore {
 public:
     // fixed_budget 0 = automatic; only candidates in buckets <= max_bucket are kept.
     CandidateStore(int64_t fixed_budget, double ratio, bool keep_all, uint32_t max_bucket = UINT32_MAX)
-        : fixed_(fixed_budget), ratio_(ratio), keep_all_(keep_all), max_bucket_(max_bucket), hist_(kBuckets, 0) {}
+        : fixed_(fixed_budget), ratio_(ratio), keep_all_(keep_all), max_bucket_(max_bucket) {}
 
-    void add(std::vector<Candidate>& found) {
+    [[gnu::noinline]] void add(std::vector<Candidate>& found) {
         std::lock_guard<std::mutex> lock(mu_);
         count_ += int64_t(found.size());
-        for (const Candidate& c : found) ++hist_[bucket(c.d)];
+        for (const Candidate& c : found) {
+            const uint32_t b = bucket(c.d);
+            if (b >= hist_.size()) hist_.resize(size_t(b) + 1, 0);
+            ++hist_[b];
+        }
         if (keep_all_) all_.insert(all_.end(), found.begin(), found.end());
         for (const Candidate& c : found)
             if (bucket(c.d) <= max_bucket_ && (!cut_set_ || by_value(c, cut_))) kept_.push_back(c);
