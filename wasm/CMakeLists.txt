@@ -6,7 +6,11 @@
 # readable message, so exceptions must be catchable: native wasm exceptions (Chromium and Node
 # 20 both run them; emscripten's cache has these libraries prebuilt).
 set(MOGRAPH_WASM_EH -fwasm-exceptions)
-target_compile_options(mograph_core PRIVATE ${MOGRAPH_WASM_EH})
+# Bulk memory: clang turns memset/memcpy into memory.fill/memory.copy, which V8 runs natively;
+# without it they are musl's loops, run by V8's baseline tier on the first build (memset was
+# 10 ms of the walker's 40 ms there: zeroing new vectors). The -pthread module has it already.
+set(MOGRAPH_WASM_BULK -mbulk-memory)
+target_compile_options(mograph_core PRIVATE ${MOGRAPH_WASM_EH} ${MOGRAPH_WASM_BULK})
 
 # Binaryen inlines every function that has one caller, however large, undoing the core's
 # noinline marks: the graph build's stages became one 28 KB function (the walker generator 19 KB)
@@ -17,8 +21,8 @@ set(MOGRAPH_WASM_INLINING "-sBINARYEN_EXTRA_PASSES=--one-caller-inline-max-funct
 
 add_executable(mograph_wasm bindings.cpp)
 target_link_libraries(mograph_wasm PRIVATE mograph_core)
-target_compile_options(mograph_wasm PRIVATE ${MOGRAPH_WASM_EH} -Wall -Wextra)
-target_link_options(mograph_wasm PRIVATE ${MOGRAPH_WASM_EH} --bind -O3 ${MOGRAPH_WASM_INLINING}
+target_compile_options(mograph_wasm PRIVATE ${MOGRAPH_WASM_EH} ${MOGRAPH_WASM_BULK} -Wall -Wextra)
+target_link_options(mograph_wasm PRIVATE ${MOGRAPH_WASM_EH} ${MOGRAPH_WASM_BULK} --bind -O3 ${MOGRAPH_WASM_INLINING}
   -sMODULARIZE=1 -sEXPORT_ES6=1 -sEXPORT_NAME=createMograph
   -sENVIRONMENT=web,worker,node -sALLOW_MEMORY_GROWTH=1 -sMAXIMUM_MEMORY=2GB
   -sINITIAL_MEMORY=64MB)
