@@ -244,9 +244,13 @@ void first_row_centroids(const gridk::Kernel& K, const CentroidSums& Q, Scratch&
     std::copy(oc, oc + n, qc + x0);
 }
 
+// The tile's passes below are noinline: inlined, they made run_grid's task one 6.5 KB function
+// whose loops spent V8's tier-up budget, and optimizing it took 40-75 ms of a background core
+// during the first build in the browser. Apart, each hot loop is a small function to optimize.
+
 // Centroid sums of the strip's rows (tile rows r0 .. r0+rs-1) into s.Qd, s.Qc (rs x C): each row
 // steps from the row above where it can (kernel, vectorised) and is fixed up where a sum restarts.
-void strip_centroids(const gridk::Kernel& K, const CentroidSums& Q, const Task& t, Scratch& s, int r0, int rs) {
+[[gnu::noinline]] void strip_centroids(const gridk::Kernel& K, const CentroidSums& Q, const Task& t, Scratch& s, int r0, int rs) {
     const int k = Q.k, C = t.cols, v0 = t.j0 - k + 1;
     for (int r = r0; r < r0 + rs; ++r) {
         const int i = t.i0 + r;
@@ -274,7 +278,7 @@ void strip_centroids(const gridk::Kernel& K, const CentroidSums& Q, const Task& 
 }
 
 // Frame products of strip buffer rows [from, to), i.e. frame rows u + from .. u + to - 1.
-void strip_products(const gridk::Kernel& K, const Features& F, const Task& t, Scratch& s, int u, int from, int to,
+[[gnu::noinline]] void strip_products(const gridk::Kernel& K, const Features& F, const Task& t, Scratch& s, int u, int from, int to,
                     size_t ld) {
     const int P = F.points;
     const size_t o = size_t(from) * ld;
@@ -306,7 +310,7 @@ void prepare_scratch(const Features& F, const Task& t, Scratch& s, int nu, int n
 
 // Window sums and residuals of the strip's rows, column chunk by column chunk (rows inner, so
 // the k rows a window sum reads stay in L1 from one row to the next).
-void strip_distances(const gridk::Kernel& K, const Features& F, const Task& t, Scratch& s, int r0, int rs,
+[[gnu::noinline]] void strip_distances(const gridk::Kernel& K, const Features& F, const Task& t, Scratch& s, int r0, int rs,
                      size_t ld, float* out) {
     const int k = F.k, C = t.cols, v0 = t.j0 - k + 1;
     const ClipFeatures& A = F.clips[t.a];
@@ -327,7 +331,7 @@ void strip_distances(const gridk::Kernel& K, const Features& F, const Task& t, S
 }
 
 // The distances of one stored block into out (rows x cols, row-major).
-void compute_tile(const gridk::Kernel& K, const Features& F, const Task& t, Scratch& s, float* out) {
+[[gnu::noinline]] void compute_tile(const gridk::Kernel& K, const Features& F, const Task& t, Scratch& s, float* out) {
     const int k = F.k, R = t.rows;
     const int nu = R + k - 1, nv = t.cols + k - 1;
     const size_t ld = size_t((nv + kPanel - 1) / kPanel) * kPanel;
@@ -400,7 +404,7 @@ std::vector<Task> shard_tasks(std::vector<Task> tasks, const GridShard& shard) {
     return mine;
 }
 
-void transpose(const float* in, int rows, int cols, float* out) {
+[[gnu::noinline]] void transpose(const float* in, int rows, int cols, float* out) {
     constexpr int B = 16;
     for (int r0 = 0; r0 < rows; r0 += B)
         for (int c0 = 0; c0 < cols; c0 += B)

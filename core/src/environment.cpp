@@ -147,18 +147,26 @@ Environment::Environment(const MotionGraph& g, const EnvOptions& opt) : g_(&g), 
         start_[n] = p;
     }
 
-    // Paper mode has no bins: the tables would cost bins x edges trig for nothing (and in the
-    // browser this loop made V8 optimize the whole constructor while training began).
-    if (opt_.mode != StateMode::Relative) return;
-    const int B = opt_.bins;
+    // Paper mode has no bins: the tables would cost bins x edges for nothing.
+    if (opt_.mode == StateMode::Relative) fill_bin_tables();
+}
+
+// Its own function: in the constructor, this bins x edges loop made V8 optimize the whole
+// constructor (7.8 KB) in the background while training began in the browser.
+[[gnu::noinline]] void Environment::fill_bin_tables() {
+    const int B = opt_.bins, E = g_->edge_count();
     next_bin_.resize(size_t(B) * E);
     bin_reward_.resize(size_t(B) * E);
-    for (int b = 0; b < B; ++b)
+    for (int b = 0; b < B; ++b) {
+        // reward_local(e, rho) with its cos and sin taken once per bin: the same bits
+        const double rho = bin_centre(b), c = det::cos(rho), s = det::sin(rho);
+        double* reward = bin_reward_.data() + size_t(b) * E;
+        int* next = next_bin_.data() + size_t(b) * E;
         for (int e = 0; e < E; ++e) {
-            double rho = bin_centre(b);
-            bin_reward_[size_t(b) * E + e] = reward_local(e, rho);
-            next_bin_[size_t(b) * E + e] = bin_of(rho + g.edges[e].dyaw);
+            reward[e] = ux_[e] * c + uz_[e] * s;
+            next[e] = bin_of(rho + g_->edges[e].dyaw);
         }
+    }
 }
 
 Pose Environment::start_pose(int node) const { return start_[node]; }

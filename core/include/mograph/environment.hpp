@@ -120,6 +120,8 @@ public:
     double bin_reward(int b, int e) const { return bin_reward_[size_t(b) * edges() + e]; }
 
 private:
+    void fill_bin_tables();  // relative mode: next_bin_ and bin_reward_
+
     const MotionGraph* g_;
     EnvOptions opt_;
     std::vector<double> ux_, uz_, len_;        // unit displacement of the reward joint, and its length
