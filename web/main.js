@@ -41,6 +41,15 @@ function reportError(e) {
   status.lastError = String(e?.message ?? e);
 }
 
+// The worker picks the threaded WASM module when the page is cross-origin isolated (worker.js);
+// ?threads=1 asks for the single-threaded one (to compare, or on a machine short of memory).
+// Started before the panels: the 3D view's WebGL setup holds the main thread (0.7 s where WebGL
+// runs in software), and the worker fetches and compiles the module meanwhile.
+const workerUrl = new URL('./worker.js', import.meta.url);
+if (new URLSearchParams(location.search).get('threads') === '1') workerUrl.searchParams.set('threads', '1');
+const worker = new WorkerClient(workerUrl);
+worker.onFatal = (e) => { status.error = e.message; reportError(e); setStatus('the WASM module failed'); };
+
 // ---- panels -----------------------------------------------------------------------------------
 let view;
 try {
@@ -60,13 +69,6 @@ const replayRows = new RowsEditor($('replay-rows'), $('replay-add'), { amountLab
 trainRows.setRows(PRESETS['exp1']);
 replayRows.setRows([[150, '+x']]);
 const compare = new ComparePanel($('compare-panel'), status.compare);
-
-// The worker picks the threaded WASM module when the page is cross-origin isolated (worker.js);
-// ?threads=1 asks for the single-threaded one (to compare, or on a machine short of memory).
-const workerUrl = new URL('./worker.js', import.meta.url);
-if (new URLSearchParams(location.search).get('threads') === '1') workerUrl.searchParams.set('threads', '1');
-const worker = new WorkerClient(workerUrl);
-worker.onFatal = (e) => { status.error = e.message; reportError(e); setStatus('the WASM module failed'); };
 
 // One long job at a time from the buttons (the worker queues anyway); this keeps buttons honest.
 async function job(name, fn) {
