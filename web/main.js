@@ -43,12 +43,15 @@ function reportError(e) {
 
 // The worker picks the threaded WASM module when the page is cross-origin isolated (worker.js);
 // ?threads=1 asks for the single-threaded one (to compare, or on a machine short of memory).
-// Started before the panels: the 3D view's WebGL setup holds the main thread (0.7 s where WebGL
-// runs in software), and the worker fetches and compiles the module meanwhile.
+// Started before the panels, which then wait one task: Chromium starts a worker's thread only
+// once the page's main thread is free, and the 3D view's WebGL setup holds it (0.7 s where WebGL
+// runs in software). So the worker fetches and compiles the module meanwhile (a trace here: the
+// module compiled 1.87 s after the page's start instead of 2.77 s).
 const workerUrl = new URL('./worker.js', import.meta.url);
 if (new URLSearchParams(location.search).get('threads') === '1') workerUrl.searchParams.set('threads', '1');
 const worker = new WorkerClient(workerUrl);
 worker.onFatal = (e) => { status.error = e.message; reportError(e); setStatus('the WASM module failed'); };
+await new Promise((r) => setTimeout(r, 0));
 
 // ---- panels -----------------------------------------------------------------------------------
 let view;
