@@ -151,6 +151,41 @@ void load_walker_graph(Session& s) {
 
 }  // namespace
 
+// The summary without its elements plus the columns (what the browser's worker gets) hold
+// exactly the full summary: every node and edge field, value for value, and nothing else differs.
+TEST(Session, GraphColumnsHoldTheSummarysNodesAndEdges) {
+    Session s;
+    s.load_walker();
+    const nlohmann::json built = s.build_graph({{"ratio", 0.2}}, {}, 512, /*elements=*/false);
+    EXPECT_FALSE(built.contains("nodes") || built.contains("edges"));
+    EXPECT_EQ(built["edge_count"].get<int>(), s.graph_summary()["edges"].size());
+    const nlohmann::json full = s.graph_summary(), head = s.graph_summary(/*elements=*/false);
+    const GraphColumns c = s.graph_columns();
+    nlohmann::json rest = full;
+    rest.erase("nodes");
+    rest.erase("edges");
+    EXPECT_EQ(head, rest);
+    ASSERT_EQ(c.node_clip.size(), full["nodes"].size());
+    ASSERT_EQ(c.from.size(), full["edges"].size());
+    ASSERT_GT(c.from.size(), 100u);
+    for (size_t n = 0; n < c.node_clip.size(); ++n) {
+        EXPECT_EQ(full["nodes"][n], (nlohmann::json{{"clip", c.node_clip[n]}, {"frame", c.node_frame[n]}})) << n;
+    }
+    int transitions = 0;
+    for (size_t e = 0; e < c.from.size(); ++e) {
+        const nlohmann::json& ed = full["edges"][e];
+        EXPECT_EQ(ed.size(), 15u);
+        const nlohmann::json from_columns = {
+            {"from", c.from[e]}, {"to", c.to[e]}, {"kind", c.kind[e] ? "transition" : "original"},
+            {"clip_a", c.clip_a[e]}, {"a_first", c.a_first[e]}, {"a_last", c.a_last[e]}, {"clip_b", c.clip_b[e]},
+            {"b_first", c.b_first[e]}, {"b_last", c.b_last[e]}, {"frames", c.frames[e]}, {"duration", c.duration[e]},
+            {"dx", c.dx[e]}, {"dz", c.dz[e]}, {"dyaw", c.dyaw[e]}, {"distance", c.distance[e]}};
+        EXPECT_EQ(ed, from_columns) << e;
+        transitions += c.kind[e];
+    }
+    EXPECT_EQ(transitions, full["transition_count"].get<int>());
+}
+
 // The preview of every transition edge of the walker graph: the same entry, distance and
 // alignment the build stored, the blended clip the graph plays; and the distance recomputed by
 // hand from the two windows' drawn joints (b already moved onto a by the returned transform).

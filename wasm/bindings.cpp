@@ -117,6 +117,29 @@ public:
             return json_val(s_.build_graph(parse(params), p));
         });
     }
+    // The same build, its summary without nodes and edges plus "columns": those as typed arrays
+    // (params_json.hpp's GraphColumns; web/graph-columns.js makes the summary's objects again).
+    // What the worker calls: the page's first build spent a sixth of its time on their JSON.
+    val buildGraphColumns(const std::string& params, val progress) {
+        return guarded([&] {
+            mograph::Progress p;
+            if (progress.typeOf().as<std::string>() == "function")
+                p = [&progress](const std::string& stage, double f) { progress(stage, f); };
+            val o = json_val(s_.build_graph(parse(params), p, 512, /*elements=*/false));
+            const mograph::GraphColumns c = s_.graph_columns();
+            val cols = val::object();
+            for (const auto& [name, v] : {std::pair{"node_clip", &c.node_clip}, {"node_frame", &c.node_frame},
+                                          {"from", &c.from}, {"to", &c.to}, {"kind", &c.kind}, {"clip_a", &c.clip_a},
+                                          {"a_first", &c.a_first}, {"a_last", &c.a_last}, {"clip_b", &c.clip_b},
+                                          {"b_first", &c.b_first}, {"b_last", &c.b_last}, {"frames", &c.frames}})
+                cols.set(name, typed_copy("Int32Array", *v));
+            for (const auto& [name, v] : {std::pair{"duration", &c.duration}, {"dx", &c.dx}, {"dz", &c.dz},
+                                          {"dyaw", &c.dyaw}, {"distance", &c.distance}})
+                cols.set(name, typed_copy("Float64Array", *v));
+            o.set("columns", cols);
+            return o;
+        });
+    }
     // The picture the last buildGraph painted from its own grid pass: grid_json's fields plus
     // png (Uint8Array) and distances (Float32Array, per pixel: its block's minimum).
     val gridImage() {
@@ -315,6 +338,7 @@ EMSCRIPTEN_BINDINGS(mograph) {
         .function("loadPolicy", &JsSession::loadPolicy)
         .function("valueIteration", &JsSession::valueIteration)
         .function("buildGraph", &JsSession::buildGraph)
+        .function("buildGraphColumns", &JsSession::buildGraphColumns)
         .function("gridImage", &JsSession::gridImage)
         .function("gridPixels", &JsSession::gridPixels)
         .function("gridDigest", &JsSession::gridDigest)

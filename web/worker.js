@@ -4,6 +4,7 @@
 // 'cancel' is handled at once and stops a training run between chunks. 'stats' counts what the
 // worker did (messages, timer wake-ups, milliseconds busy): an idle page makes it do nothing.
 import { animCommands } from './anim-worker.js';
+import { summaryFromColumns } from './graph-columns.js';
 
 let session = null;
 let cancelRequested = false;
@@ -113,10 +114,12 @@ const commands = {
   // RGB: the page draws it as it is).
   async buildGraph({ params }, progress) {
     const t0 = now();
-    const summary = check(session.buildGraph(JSON.stringify(params ?? {}), (stage, fraction) => progress({ stage, fraction })));
+    const head = check(session.buildGraphColumns(JSON.stringify(params ?? {}), (stage, fraction) => progress({ stage, fraction })));
+    const summary = summaryFromColumns(head);
     const t1 = now();
     const grid = check(session.gridPixels());
-    // core: the build call alone (what the CLI's stage timings cover), then the picture's pixels
+    // core: the build call and its summary (bench_first_run times the same natively), then the
+    // picture's pixels
     return { summary, grid, gridPasses: gridPasses(), core: { buildSeconds: (t1 - t0) / 1000, pictureSeconds: (now() - t1) / 1000 } };
   },
   // A graph built by mograph-server (graph_io binary from GET /api/graphs/{id}/graph): no picture

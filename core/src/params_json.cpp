@@ -439,10 +439,8 @@ std::vector<std::vector<std::pair<int, int>>> kept_frames(const MotionGraph& g) 
 
 }  // namespace
 
-json graph_summary_json(const MotionGraph& g, const GraphBuildReport* report, const GridImage* grid) {
-    json clips = json::array(), nodes = json::array(), edges = json::array();
-    nodes.get_ref<json::array_t&>().reserve(g.nodes.size());
-    edges.get_ref<json::array_t&>().reserve(g.edges.size());
+json graph_summary_json(const MotionGraph& g, const GraphBuildReport* report, const GridImage* grid, bool elements) {
+    json clips = json::array();
     const auto kept = kept_frames(g);
     for (size_t c = 0; c < g.clips.size(); ++c) {
         json ranges = json::array();
@@ -450,26 +448,59 @@ json graph_summary_json(const MotionGraph& g, const GraphBuildReport* report, co
         const Motion& m = g.clips[c];
         clips.push_back({{"name", m.name}, {"frames", m.frames()}, {"fps", m.fps}, {"kept_frames", ranges}});
     }
-    for (const GraphNode& v : g.nodes) {
-        json o = json::object();
-        o.emplace("clip", v.clip);
-        o.emplace("frame", v.frame);
-        nodes.push_back(std::move(o));
-    }
     int transitions = 0;
     long original_frames = 0;
     for (const GraphEdge& e : g.edges) {
-        edges.push_back(edge_json(e));
         if (e.kind == EdgeKind::Transition) ++transitions;
         else original_frames += e.a_last - e.a_first;
     }
     json j = {{"version", MotionGraph::kFormatVersion}, {"params", graph_params_json(g.params)},
               {"node_count", g.node_count()}, {"edge_count", g.edge_count()}, {"transition_count", transitions},
               {"clip_count", int(g.clips.size())}, {"frames_in_original_edges", original_frames},
-              {"clips", std::move(clips)}, {"nodes", std::move(nodes)}, {"edges", std::move(edges)}};
+              {"clips", std::move(clips)}};
+    if (elements) {
+        json nodes = json::array(), edges = json::array();
+        nodes.get_ref<json::array_t&>().reserve(g.nodes.size());
+        edges.get_ref<json::array_t&>().reserve(g.edges.size());
+        for (const GraphNode& v : g.nodes) {
+            json o = json::object();
+            o.emplace("clip", v.clip);
+            o.emplace("frame", v.frame);
+            nodes.push_back(std::move(o));
+        }
+        for (const GraphEdge& e : g.edges) edges.push_back(edge_json(e));
+        j["nodes"] = std::move(nodes);
+        j["edges"] = std::move(edges);
+    }
     if (report) j["report"] = report_json(*report);
     if (grid) j["grid"] = grid_json(*grid);
     return j;
+}
+
+GraphColumns graph_columns(const MotionGraph& g) {
+    GraphColumns c;
+    for (const GraphNode& v : g.nodes) {
+        c.node_clip.push_back(v.clip);
+        c.node_frame.push_back(v.frame);
+    }
+    for (const GraphEdge& e : g.edges) {
+        c.from.push_back(e.from);
+        c.to.push_back(e.to);
+        c.kind.push_back(e.kind == EdgeKind::Original ? 0 : 1);
+        c.clip_a.push_back(e.clip_a);
+        c.a_first.push_back(e.a_first);
+        c.a_last.push_back(e.a_last);
+        c.clip_b.push_back(e.clip_b);
+        c.b_first.push_back(e.b_first);
+        c.b_last.push_back(e.b_last);
+        c.frames.push_back(e.frames);
+        c.duration.push_back(e.duration);
+        c.dx.push_back(e.dx);
+        c.dz.push_back(e.dz);
+        c.dyaw.push_back(e.dyaw);
+        c.distance.push_back(e.distance);
+    }
+    return c;
 }
 
 }  // namespace mograph

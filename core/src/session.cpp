@@ -251,7 +251,7 @@ ViewerFrames Session::motion_frames(int i) const { return viewer_frames(motion(i
 
 // ---- graph -------------------------------------------------------------------------------------
 
-nlohmann::json Session::build_graph(const nlohmann::json& params, const Progress& progress, int grid_size) {
+nlohmann::json Session::build_graph(const nlohmann::json& params, const Progress& progress, int grid_size, bool elements) {
     if (impl_->motions.empty()) throw InputError("no motion loaded: load files or the walker first");
     if (grid_size < 0 || grid_size > 4096) throw InputError("grid image size must be 0 (none) to 4096 pixels");
     Deprecations deprecated;
@@ -266,16 +266,18 @@ nlohmann::json Session::build_graph(const nlohmann::json& params, const Progress
     impl_->graph = std::move(g);
     impl_->report = std::move(report);
     if (painter) impl_->grid = std::make_unique<GridImage>(painter->take());
-    nlohmann::json summary = graph_summary();
+    nlohmann::json summary = graph_summary(elements);
     if (!deprecated.empty()) summary["deprecated"] = deprecated;
     return summary;
 }
 
 bool Session::has_graph() const { return impl_->graph != nullptr; }
 
-nlohmann::json Session::graph_summary() const {
-    return graph_summary_json(impl_->need_graph(), impl_->report.get(), impl_->grid.get());
+nlohmann::json Session::graph_summary(bool elements) const {
+    return graph_summary_json(impl_->need_graph(), impl_->report.get(), impl_->grid.get(), elements);
 }
+
+GraphColumns Session::graph_columns() const { return mograph::graph_columns(impl_->need_graph()); }
 
 std::string Session::graph_json() const { return graph_to_json(impl_->need_graph()); }
 

@@ -7,6 +7,7 @@ import { existsSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join, resolve } from 'node:path';
 import { loadWasm, mocap, ok, repoRoot } from './load-wasm.mjs';
+import { summaryFromColumns } from '../../web/graph-columns.js';
 
 const M = await loadWasm();
 
@@ -78,6 +79,21 @@ function buildAndTrain(s, spec) {
   }
   return { summary, start, curve, progress, hash: s.qHash() };
 }
+
+// What the page's worker calls: the summary without nodes and edges plus those as typed arrays,
+// which summaryFromColumns turns back into the summary the JSON gives (same keys, order, values).
+test('buildGraphColumns + summaryFromColumns give the summary graphSummary gives, text for text', () => {
+  const s = new M.Session();
+  ok(s.loadWalker());
+  const head = ok(s.buildGraphColumns(JSON.stringify(PARAMS), null));
+  assert.equal(head.edges, undefined, 'no edges as JSON');
+  assert.ok(head.columns.dx instanceof Float64Array && head.columns.from instanceof Int32Array);
+  const summary = summaryFromColumns(head);
+  const json = ok(s.graphSummary());
+  assert.ok(json.edges.length > 100 && json.edges.some((e) => e.kind === 'transition'));
+  assert.equal(JSON.stringify(summary), JSON.stringify(json));
+  s.delete();
+});
 
 test('walker: build a graph, train exp 1, replay walks toward +x; same seed same Q-table', () => {
   const a = new M.Session();

@@ -106,7 +106,19 @@ nlohmann::json edge_json(const GraphEdge& e);
 // (inclusive) that original edges of the graph still play; the rest was cut by the SCC prune
 // (or lies beyond the clip's last node), which the page greys. (The server adds id, datasets,
 // request and urls.)
+// elements = false leaves out "nodes" and "edges" (graph_columns has them as arrays).
 nlohmann::json graph_summary_json(const MotionGraph& g, const GraphBuildReport* report = nullptr,
-                                  const GridImage* grid = nullptr);
+                                  const GridImage* grid = nullptr, bool elements = true);
+
+// The summary's nodes and edges as one array per field, in graph order (edge_json's fields;
+// kind: 0 original, 1 transition). The browser's worker builds the page's objects from these:
+// as JSON text, 309 edges of the walker were a sixth of its first build (the serializer ran in
+// V8's baseline tier, then was optimized on the other core while the build went on).
+struct GraphColumns {
+    std::vector<int> node_clip, node_frame;
+    std::vector<int> from, to, kind, clip_a, a_first, a_last, clip_b, b_first, b_last, frames;
+    std::vector<double> duration, dx, dz, dyaw, distance;
+};
+GraphColumns graph_columns(const MotionGraph& g);
 
 }  // namespace mograph

@@ -18,6 +18,8 @@
 
 namespace mograph {
 
+struct GraphColumns;  // params_json.hpp
+
 class Session {
 public:
     Session();
@@ -42,13 +44,16 @@ public:
     // ---- graph -----------------------------------------------------------------------------
     // params: graph params in the dialect of params_json.hpp ({fps, window_seconds, ...}, any
     // may be missing = default). Paints the grid picture (grid_image) from the build's own grid
-    // pass when grid_size > 0 (its largest side). Returns graph_summary(), plus "deprecated":
-    // [...] when old parameter names were used.
-    nlohmann::json build_graph(const nlohmann::json& params, const Progress& progress = {}, int grid_size = 512);
+    // pass when grid_size > 0 (its largest side). Returns graph_summary(elements), plus
+    // "deprecated": [...] when old parameter names were used.
+    nlohmann::json build_graph(const nlohmann::json& params, const Progress& progress = {}, int grid_size = 512,
+                               bool elements = true);
     bool has_graph() const;
-    // params_json.hpp's graph_summary_json (nodes and edges included, for the graph view), with
-    // the build's report and grid picture fields when the graph was built here.
-    nlohmann::json graph_summary() const;
+    // params_json.hpp's graph_summary_json (nodes and edges included unless elements = false:
+    // graph_columns() has them as arrays), with the build's report and grid picture fields when
+    // the graph was built here.
+    nlohmann::json graph_summary(bool elements = true) const;
+    GraphColumns graph_columns() const;
     std::string graph_json() const;  // the full graph (graph_io's graph_to_json)
     // Use a graph built elsewhere (the CLI's `graph build -o`, the server): JSON or binary bytes.
     // The motions become the graph's clips. Returns graph_summary().
