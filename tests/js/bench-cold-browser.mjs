@@ -1,10 +1,14 @@
-// A cold start in Chromium against the native CLI: a fresh browser opens the page, which builds
-// the walker's graph at start (the module's first call), then trains exp 1 for 10000 episodes (its
-// first training run). Native: the CLI's own stage timings for the same build and training (no
-// process start or file writing). Prints the page's figures per run and the ratios, as the page
-// sees them (messages, the grid picture, the learning curve's updates included) and for the
-// core calls alone (like for like with the CLI's stage timings); asserts nothing (timings vary).
+// A cold start in Chromium against native: a fresh browser opens the page, which builds the
+// walker's graph at start (the module's first call), then trains exp 1 for 10000 episodes (its
+// first training run, relative mode as the page's form says). Native, like for like:
+// build/release/bench_first_run, the same Session calls the worker makes (the build with the
+// grid picture the page shows, training in chunks of 250) in a fresh process, best of 3. Also
+// printed: the CLI's stage timings, which leave out the picture and the summary and train in
+// paper mode (the figure this bench compared with before 2026-12-23). Prints the page's figures
+// per run and the ratios, as the page sees it (messages, the grid picture, the learning curve's
+// updates included) and for the core calls alone; asserts nothing (timings vary).
 //   node tests/js/bench-cold-browser.mjs [runs (default 3)]
+import { execFileSync } from 'node:child_process';
 import { existsSync } from 'node:fs';
 import { resolve } from 'node:path';
 import { launch } from './browser.mjs';
@@ -14,7 +18,15 @@ import { startStaticServer } from './static-server.mjs';
 
 const runs = Number(process.argv[2] ?? 3);
 const cli = process.env.MOGRAPH_CLI ?? resolve(repoRoot, 'build/release/mograph');
-if (!existsSync(cli)) throw new Error(`native CLI not found: ${cli}`);
+const firstRun = resolve(cli, '../bench_first_run');
+for (const f of [cli, firstRun]) if (!existsSync(f)) throw new Error(`native build not found: ${f} (cmake --build --preset release)`);
+
+// bench_first_run's first run: {build, train} in seconds and the Q-table's hash.
+function nativeFirstRun() {
+  const out = execFileSync(firstRun, { encoding: 'utf8' });
+  const [, build, train] = out.match(/^first run: build ([0-9.]+) ms, training ([0-9.]+) ms$/m);
+  return { build: Number(build) / 1e3, train: Number(train) / 1e3, hash: out.match(/q hash (\w+)/)[1] };
+}
 
 async function pageRun(url) {
   // a fresh browser: nothing compiled or cached yet. $MOGRAPH_JS_FLAGS: V8 flags, to see what
@@ -33,14 +45,18 @@ async function pageRun(url) {
     const s = await page.evaluate(() => JSON.parse(JSON.stringify(window.appStatus)));
     if (s.error || s.errors) throw new Error(`page error: ${s.error ?? s.lastError}`);
     return { ready, build: s.graph.seconds, train: s.training.seconds, core: s.graph.core, trainCore: s.training.coreSeconds,
-      module: s.wasm.module, threads: s.wasm.threads };
+      module: s.wasm.module, threads: s.wasm.threads, hash: s.hash };
   } finally {
     await browser.close();
   }
 }
 
-const native = [0, 1, 2].map(() => nativeBuildAndTrain(cli)).reduce((a, b) => (a.build + a.train <= b.build + b.train ? a : b));
-console.log(`native CLI (best of 3): build ${(native.build * 1e3).toFixed(0)} ms + train 10000 episodes ${(native.train * 1e3).toFixed(0)} ms`);
+const best = (list) => list.reduce((a, b) => (a.build + a.train <= b.build + b.train ? a : b));
+const native = best([0, 1, 2].map(() => nativeFirstRun()));
+const cliTimes = best([0, 1, 2].map(() => nativeBuildAndTrain(cli)));
+const ms = (x) => `${(x * 1e3).toFixed(0)} ms`;
+console.log(`native, the page's calls (bench_first_run, best of 3 fresh processes): build ${ms(native.build)} + ` +
+  `training ${ms(native.train)}; the CLI's stage timings: build ${ms(cliTimes.build)} + train ${ms(cliTimes.train)}`);
 const { server, url } = await startStaticServer(resolve(repoRoot, 'web'));
 try {
   for (const query of ['', '?threads=1']) {
@@ -48,11 +64,11 @@ try {
       const p = await pageRun(url + query);
       const total = p.build + p.train, nat = native.build + native.train;
       const core = p.core.buildSeconds + p.trainCore;
-      const ms = (x) => `${(x * 1e3).toFixed(0)} ms`;
       console.log(`Chromium ${p.module} (${p.threads} thread(s)), fresh browser ${r + 1}: page ready ${p.ready.toFixed(2)} s; ` +
         `first build ${ms(p.build)} (core call ${ms(p.core.buildSeconds)}, picture ${ms(p.core.pictureSeconds)}) + ` +
         `first training ${ms(p.train)} (core calls ${ms(p.trainCore)}) = ${(total / nat).toFixed(1)}x native as the page sees it, ` +
-        `${(core / nat).toFixed(1)}x in the core calls`);
+        `${(core / nat).toFixed(1)}x in the core calls (${(core / (cliTimes.build + cliTimes.train)).toFixed(1)}x the CLI's); ` +
+        `Q-table ${p.hash === native.hash ? 'the same as native' : `DIFFERENT (${p.hash} against ${native.hash})`}`);
     }
   }
 } finally {
