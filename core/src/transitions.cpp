@@ -67,10 +67,11 @@ bool by_position(const Candidate& x, const Candidate& y) { return x.row != y.row
 
 // Histogram bucket of a distance: its float bits (monotone for d >= 0), coarsened to 7 mantissa
 // bits (a bucket spans 0.8 % of its values: beyond what it needs, a second pass keeps only the
-// rest of the cut's bucket). The histogram grows to the largest bucket seen: about 130 KB for distances up to 100,
-// 261 KB at most. The table of 13-bit buckets was 2 MB zeroed per build: 5 ms of the walker's
-// first build in the browser, where that memory is new and memset runs unoptimized.
+// rest of the cut's bucket). The histogram grows (doubling) as larger buckets appear, to 261 KB
+// when it holds every finite one. The table of 13-bit buckets was 2 MB zeroed per build: 5 ms of
+// the walker's first build in the browser, where that memory is new and memset runs unoptimized.
 constexpr int kBucketShift = 16;
+constexpr size_t kFiniteBuckets = (size_t(0x7F800000u) >> kBucketShift) + 1;
 uint32_t bucket(float d) {
     uint32_t bits;
     std::memcpy(&bits, &d, sizeof bits);
@@ -178,7 +179,7 @@ public:
         count_ += int64_t(found.size());
         for (const Candidate& c : found) {
             const uint32_t b = bucket(c.d);
-            if (b >= hist_.size()) hist_.resize(size_t(b) + 1, 0);
+            if (b >= hist_.size()) hist_.resize(std::max(size_t(b) + 1, std::min(kFiniteBuckets, 2 * hist_.size())), 0);
             ++hist_[b];
         }
         if (keep_all_) all_.insert(all_.end(), found.begin(), found.end());
