@@ -61,6 +61,12 @@ val json_val(const json& j) {  // parsed by JSON.parse on the JS side: cheap and
     return val::global("JSON").call<val>("parse", mograph::dump_json(j));
 }
 
+// progress: a JS function (stage, fraction), called synchronously from the core, or null.
+mograph::Progress js_progress(const val& progress) {
+    if (progress.typeOf().as<std::string>() != "function") return {};
+    return [&progress](const std::string& stage, double f) { progress(stage, f); };
+}
+
 class JsSession {
 public:
     val loadWalker() { return guarded([&] { return json_val({{"motions", s_.load_walker()}}); }); }
@@ -111,9 +117,7 @@ public:
     // progress: a JS function (stage, fraction) or null; called synchronously from the build.
     val buildGraph(const std::string& params, val progress) {
         return guarded([&] {
-            mograph::Progress p;
-            if (progress.typeOf().as<std::string>() == "function")
-                p = [&progress](const std::string& stage, double f) { progress(stage, f); };
+            const mograph::Progress p = js_progress(progress);
             return json_val(s_.build_graph(parse(params), p));
         });
     }
@@ -122,9 +126,7 @@ public:
     // What the worker calls: the page's first build spent a sixth of its time on their JSON.
     val buildGraphColumns(const std::string& params, val progress) {
         return guarded([&] {
-            mograph::Progress p;
-            if (progress.typeOf().as<std::string>() == "function")
-                p = [&progress](const std::string& stage, double f) { progress(stage, f); };
+            const mograph::Progress p = js_progress(progress);
             val o = json_val(s_.build_graph(parse(params), p, 512, /*elements=*/false));
             const mograph::GraphColumns c = s_.graph_columns();
             val cols = val::object();
@@ -240,9 +242,7 @@ public:
     // progress: a JS function (stage, fraction) or null, called synchronously during the run.
     val runExperiments(const std::string& options, val progress) {
         return guarded([&] {
-            mograph::Progress p;
-            if (progress.typeOf().as<std::string>() == "function")
-                p = [&progress](const std::string& stage, double f) { progress(stage, f); };
+            const mograph::Progress p = js_progress(progress);
             return json_val(s_.run_experiments(parse(options), p));
         });
     }
