@@ -90,7 +90,8 @@ void QLearner::start_episode(double theta, int seg, int& node, Pose& pose, int& 
     }
 }
 
-void QLearner::run_episode(bool record, EpisodeTrace* trace) {
+template <bool Record>
+[[gnu::noinline]] void QLearner::run_episode(EpisodeTrace* trace) {
     const MotionGraph& g = env_->graph();
     const int E = env_->edges();
     const bool paper = env_->options().mode == StateMode::Paper;
@@ -100,7 +101,7 @@ void QLearner::run_episode(bool record, EpisodeTrace* trace) {
     int node, ctx;
     Pose pose;
     start_episode(theta, seg, node, pose, ctx);
-    if (record) {
+    if constexpr (Record) {
         *trace = EpisodeTrace{};
         trace->episode = episode_;
         trace->start_node = node;
@@ -131,7 +132,7 @@ void QLearner::run_episode(bool record, EpisodeTrace* trace) {
             sr = sr * c + cr * s;
             cr = ncr;
         }
-        if (record) {
+        if constexpr (Record) {
             pose = env_->step(pose, e);
             trace->edges.push_back(e);
             trace->poses.push_back(pose);
@@ -149,9 +150,9 @@ long QLearner::train_some(long n, const Progress& progress) {
     const long report_every = total_ / 100 > 0 ? total_ / 100 : 1;
     while (ran < n && episode_ < total_) {
         bool first = episode_ == 0, last = episode_ == total_ - 1;
-        if (first) run_episode(true, &first_);
-        else if (last) run_episode(true, &last_);
-        else run_episode(false, nullptr);
+        if (first) run_episode<true>(&first_);
+        else if (last) run_episode<true>(&last_);
+        else run_episode<false>(nullptr);
         if (first && last) last_ = first_;
         ++episode_;
         ++ran;

@@ -93,7 +93,11 @@ public:
     Policy policy() const;
 
 private:
-    void run_episode(bool record, EpisodeTrace* trace);
+    // One episode of Q-learning; Record: also into *trace (the first and the last episode). Two
+    // functions, so that the one that runs every episode holds no trace code: V8 optimizes it
+    // while the browser's first training runs, and the smaller it is, the sooner that is done.
+    template <bool Record>
+    void run_episode(EpisodeTrace* trace);
     int choose(int node, int ctx);
     // The episode's start node, pose and context (draws from the Rng for random starts only).
     void start_episode(double theta, int seg, int& node, Pose& pose, int& ctx);
