@@ -19,13 +19,20 @@ target_compile_options(mograph_core PRIVATE ${MOGRAPH_WASM_EH} ${MOGRAPH_WASM_BU
 # Large one-caller functions stay functions; LLVM has already inlined what is hot.
 set(MOGRAPH_WASM_INLINING "-sBINARYEN_EXTRA_PASSES=--one-caller-inline-max-function-size=200")
 
+# emmalloc instead of dlmalloc: dlmalloc's malloc is one 5.9 KB function that got hot enough
+# during the walker's first build for V8 to optimize it in the background (20 ms of a core, here
+# while the first training ran, beside run_episode's own optimization); emmalloc's are small.
+# Warm builds (tests/js/bench-wasm.mjs: walker, CMU 16), and CMU 16's first load and build
+# together, take the same time with either in Node.
+set(MOGRAPH_WASM_MALLOC -sMALLOC=emmalloc)
+
 add_executable(mograph_wasm bindings.cpp)
 target_link_libraries(mograph_wasm PRIVATE mograph_core)
 target_compile_options(mograph_wasm PRIVATE ${MOGRAPH_WASM_EH} ${MOGRAPH_WASM_BULK} -Wall -Wextra)
 target_link_options(mograph_wasm PRIVATE ${MOGRAPH_WASM_EH} ${MOGRAPH_WASM_BULK} --bind -O3 ${MOGRAPH_WASM_INLINING}
   -sMODULARIZE=1 -sEXPORT_ES6=1 -sEXPORT_NAME=createMograph
   -sENVIRONMENT=web,worker,node -sALLOW_MEMORY_GROWTH=1 -sMAXIMUM_MEMORY=2GB
-  -sINITIAL_MEMORY=64MB)
+  -sINITIAL_MEMORY=64MB ${MOGRAPH_WASM_MALLOC})
 set_target_properties(mograph_wasm PROPERTIES OUTPUT_NAME mograph SUFFIX ".mjs")
 add_custom_command(TARGET mograph_wasm POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_SOURCE_DIR}/web/wasm
@@ -63,7 +70,7 @@ if(MOGRAPH_WASM_THREADS)
     "-sPTHREAD_POOL_SIZE=${MOGRAPH_POOL}"
     -sMODULARIZE=1 -sEXPORT_ES6=1 -sEXPORT_NAME=createMograph
     -sENVIRONMENT=web,worker,node -sALLOW_MEMORY_GROWTH=1 -sMAXIMUM_MEMORY=2GB
-    -sINITIAL_MEMORY=64MB)
+    -sINITIAL_MEMORY=64MB ${MOGRAPH_WASM_MALLOC})
   set_target_properties(mograph_wasm_mt PROPERTIES OUTPUT_NAME mograph-mt SUFFIX ".mjs")
   # The pool's worker script is CommonJS; the repository's package.json says "type": "module", so
   # node needs this beside it to load the workers (browsers load it as a classic worker anyway).
