@@ -1,13 +1,15 @@
-// A cold start in Chromium against native: a fresh browser opens the page, which builds the
-// walker's graph at start (the module's first call), then trains exp 1 for 10000 episodes (its
+// A cold start in Chromium against native: a fresh browser opens the page (in its second tab, see
+// pageRun), which builds the walker's graph at start (the module's first call), then trains exp 1
+// for 10000 episodes (its
 // first training run, relative mode as the page's form says). Native, like for like:
 // build/release/bench_first_run, the same Session calls the worker makes (the build with the
 // grid picture the page shows, training in chunks of 250) in a fresh process, best of 3. Also
 // printed: the CLI's stage timings, which leave out the picture and the summary and train in
 // paper mode (the figure this bench compared with before 2026-12-23). Prints the page's figures
 // per run and the ratios, as the page sees it (messages, the grid picture, the learning curve's
-// updates included) and for the core calls alone; asserts nothing (timings vary).
-//   node tests/js/bench-cold-browser.mjs [runs (default 3)]
+// updates included) and for the core calls alone, then each module's median and range over the
+// runs; asserts nothing (timings vary).
+//   node tests/js/bench-cold-browser.mjs [runs (default 3)]   (MOGRAPH_BENCH_TAB=first: see pageRun)
 import { execFileSync } from 'node:child_process';
 import { existsSync } from 'node:fs';
 import { resolve } from 'node:path';
@@ -28,12 +30,23 @@ function nativeFirstRun() {
   return { build: Number(build) / 1e3, train: Number(train) / 1e3, hash: out.match(/q hash (\w+)/)[1] };
 }
 
+// A fresh browser: nothing compiled or cached yet. The page opens in the window's second tab, 3 s
+// after the first (blank) one: a new window makes Chromium 156 start its omnibox popup's WebUI
+// renderer, 1.6 s of CPU on these 2 cores (a trace), which in the first tab ran beside the
+// page's load and first build (page ready 2.9-3.3 s there, 2.1-2.3 s here). MOGRAPH_BENCH_TAB=first:
+// the page in the first tab, as this bench did before 2026-12-23's second stop.
+const firstTab = process.env.MOGRAPH_BENCH_TAB === 'first';
 async function pageRun(url) {
-  // a fresh browser: nothing compiled or cached yet. $MOGRAPH_JS_FLAGS: V8 flags, to see what
-  // the tiers cost (e.g. --no-liftoff); a user's browser runs the defaults.
+  // $MOGRAPH_JS_FLAGS: V8 flags, to see what the tiers cost (e.g. --no-liftoff); a user's
+  // browser runs the defaults.
   const browser = await launch(process.env.MOGRAPH_JS_FLAGS ? [`--js-flags=${process.env.MOGRAPH_JS_FLAGS}`] : []);
   try {
-    const page = await browser.newPage();
+    const context = await browser.newContext();
+    if (!firstTab) {
+      await context.newPage();
+      await new Promise((r) => setTimeout(r, 3000));
+    }
+    const page = await context.newPage();
     const t0 = Date.now();
     await page.goto(url);
     await page.waitForFunction(() => window.appStatus?.ready || window.appStatus?.error, null, { timeout: 120000 });
@@ -58,19 +71,29 @@ const ms = (x) => `${(x * 1e3).toFixed(0)} ms`;
 console.log(`native, the page's calls (bench_first_run, best of 3 fresh processes): build ${ms(native.build)} + ` +
   `training ${ms(native.train)}; the CLI's stage timings: build ${ms(cliTimes.build)} + train ${ms(cliTimes.train)}`);
 const { server, url } = await startStaticServer(resolve(repoRoot, 'web'));
+const median = (xs) => { const v = [...xs].sort((a, b) => a - b), m = v.length >> 1; return v.length % 2 ? v[m] : (v[m - 1] + v[m]) / 2; };
+const ratios = (xs) => `median ${median(xs).toFixed(1)}x, ${Math.min(...xs).toFixed(1)}-${Math.max(...xs).toFixed(1)}x`;
+const summary = [];
 try {
   for (const query of ['', '?threads=1']) {
+    const coreRatios = [], pageRatios = [];
+    let module = '';
     for (let r = 0; r < runs; r++) {
       const p = await pageRun(url + query);
       const total = p.build + p.train, nat = native.build + native.train;
       const core = p.core.buildSeconds + p.trainCore;
+      coreRatios.push(core / nat);
+      pageRatios.push(total / nat);
+      module = `${p.module} (${p.threads} thread(s))`;
       console.log(`Chromium ${p.module} (${p.threads} thread(s)), fresh browser ${r + 1}: page ready ${p.ready.toFixed(2)} s; ` +
         `first build ${ms(p.build)} (core call ${ms(p.core.buildSeconds)}, picture ${ms(p.core.pictureSeconds)}) + ` +
         `first training ${ms(p.train)} (core calls ${ms(p.trainCore)}) = ${(total / nat).toFixed(1)}x native as the page sees it, ` +
         `${(core / nat).toFixed(1)}x in the core calls (${(core / (cliTimes.build + cliTimes.train)).toFixed(1)}x the CLI's); ` +
         `Q-table ${p.hash === native.hash ? 'the same as native' : `DIFFERENT (${p.hash} against ${native.hash})`}`);
     }
+    summary.push(`${module}, ${runs} fresh browsers: the core calls ${ratios(coreRatios)} native; as the page sees it ${ratios(pageRatios)}`);
   }
 } finally {
   server.close();
 }
+for (const line of summary) console.log(line);
