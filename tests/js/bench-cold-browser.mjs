@@ -1,9 +1,9 @@
 // A cold start in Chromium against native: a fresh browser opens the page (in its second tab, see
 // pageRun), which builds the walker's graph at start (the module's first call), then trains exp 1
-// for 10000 episodes (its
-// first training run, relative mode as the page's form says). Native, like for like:
-// build/release/bench_first_run, the same Session calls the worker makes (the build with the
-// grid picture the page shows, training in chunks of 250) in a fresh process, best of 3. Also
+// for 10000 episodes (its first training run, relative mode as the page's form says). Native,
+// like for like: build/release/bench_first_run, the same Session calls the worker makes (the
+// build with the grid picture the page shows, training in chunks of 250) in a fresh process,
+// best of 3. Also
 // printed: the CLI's stage timings, which leave out the picture and the summary and train in
 // paper mode (the figure this bench compared with before 2026-12-23). Prints the page's figures
 // per run and the ratios, as the page sees it (messages, the grid picture, the learning curve's
@@ -33,7 +33,7 @@ function nativeFirstRun() {
 // A fresh browser: nothing compiled or cached yet. The page opens in the window's second tab, 3 s
 // after the first (blank) one: a new window makes Chromium 156 start its omnibox popup's WebUI
 // renderer, 1.6 s of CPU on these 2 cores (a trace), which in the first tab ran beside the
-// page's load and first build (page ready 2.9-3.3 s there, 2.1-2.3 s here). MOGRAPH_BENCH_TAB=first:
+// page's load and first build (page ready 2.7-3.1 s there, 2.0-2.3 s here). MOGRAPH_BENCH_TAB=first:
 // the page in the first tab, as this bench did before 2026-12-23's second stop.
 const firstTab = process.env.MOGRAPH_BENCH_TAB === 'first';
 async function pageRun(url) {
