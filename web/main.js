@@ -44,9 +44,10 @@ function reportError(e) {
 // The worker picks the threaded WASM module when the page is cross-origin isolated (worker.js);
 // ?threads=1 asks for the single-threaded one (to compare, or on a machine short of memory).
 // Started before the panels, which then wait one task: Chromium starts a worker's thread only
-// once the page's main thread is free, and the 3D view's WebGL setup holds it (0.7 s where WebGL
-// runs in software). So the worker fetches and compiles the module meanwhile (a trace here: the
-// module compiled 1.87 s after the page's start instead of 2.77 s).
+// once the page's main thread is free, and the 3D view's WebGL setup holds it (0.4-0.7 s where
+// WebGL runs in software). One trace (commit 1923a9f) had the module compiled 1.87 s after the
+// page's start instead of 2.77 s; three later ones had the worker's thread start only after
+// that setup's task (its first event 0.15-0.16 s after it ended), so what the wait buys varies.
 const workerUrl = new URL('./worker.js', import.meta.url);
 if (new URLSearchParams(location.search).get('threads') === '1') workerUrl.searchParams.set('threads', '1');
 const worker = new WorkerClient(workerUrl);
