@@ -8,7 +8,12 @@
 // paper mode (the figure this bench compared with before 2026-12-23). Prints the page's figures
 // per run and the ratios, as the page sees it (messages, the grid picture, the learning curve's
 // updates included) and for the core calls alone, then each module's median and range over the
-// runs; asserts nothing (timings vary).
+// runs. Then the same worker without the page (tests/js/cold-worker.html: web/worker.js through
+// the page's compute.js, no 3D view, no DOM), its first calls made 1 s after its module is ready:
+// what the core's first run costs in the browser when nothing else takes the cores. Where WebGL
+// runs in software (headless here), the page's browser spends 1-1.9 of the 2 cores in its GPU
+// process while the page loads and while the walker plays (bench-page-cpu.mjs), and the page's
+// core calls share the cores with it. Asserts nothing (timings vary).
 //   node tests/js/bench-cold-browser.mjs [runs (default 3)]   (MOGRAPH_BENCH_TAB=first: see pageRun)
 import { execFileSync } from 'node:child_process';
 import { existsSync } from 'node:fs';
@@ -36,17 +41,21 @@ function nativeFirstRun() {
 // page's load and first build (page ready 2.7-3.1 s there, 2.0-2.3 s here). MOGRAPH_BENCH_TAB=first:
 // the page in the first tab, as this bench did before 2026-12-23's second stop.
 const firstTab = process.env.MOGRAPH_BENCH_TAB === 'first';
+// $MOGRAPH_JS_FLAGS: V8 flags, to see what the tiers cost (e.g. --no-liftoff); a user's browser
+// runs the defaults.
+const launchFresh = () => launch(process.env.MOGRAPH_JS_FLAGS ? [`--js-flags=${process.env.MOGRAPH_JS_FLAGS}`] : []);
+async function freshTab(browser) {
+  const context = await browser.newContext();
+  if (!firstTab) {
+    await context.newPage();
+    await new Promise((r) => setTimeout(r, 3000));
+  }
+  return context.newPage();
+}
 async function pageRun(url) {
-  // $MOGRAPH_JS_FLAGS: V8 flags, to see what the tiers cost (e.g. --no-liftoff); a user's
-  // browser runs the defaults.
-  const browser = await launch(process.env.MOGRAPH_JS_FLAGS ? [`--js-flags=${process.env.MOGRAPH_JS_FLAGS}`] : []);
+  const browser = await launchFresh();
   try {
-    const context = await browser.newContext();
-    if (!firstTab) {
-      await context.newPage();
-      await new Promise((r) => setTimeout(r, 3000));
-    }
-    const page = await context.newPage();
+    const page = await freshTab(browser);
     const t0 = Date.now();
     await page.goto(url);
     await page.waitForFunction(() => window.appStatus?.ready || window.appStatus?.error, null, { timeout: 120000 });
@@ -95,5 +104,39 @@ try {
   }
 } finally {
   server.close();
+}
+
+// The worker alone (cold-worker.html), served from the repository's root.
+async function workerRun(url) {
+  const browser = await launchFresh();
+  try {
+    const page = await freshTab(browser);
+    await page.goto(url);
+    await page.waitForFunction(() => window.result || window.failure, null, { timeout: 120000 });
+    const r = await page.evaluate(() => window.failure ?? window.result);
+    if (typeof r === 'string') throw new Error(`cold-worker.html: ${r}`);
+    return r;
+  } finally {
+    await browser.close();
+  }
+}
+const root = await startStaticServer(repoRoot);
+try {
+  for (const query of ['', '&threads=1']) {
+    const coreRatios = [];
+    let module = '';
+    for (let r = 0; r < runs; r++) {
+      const w = await workerRun(`${root.url}tests/js/cold-worker.html?settle=1000${query}`);
+      const core = w.core.buildSeconds + w.trainCore, nat = native.build + native.train;
+      coreRatios.push(core / nat);
+      module = `${w.runtime.module} (${w.runtime.threads} thread(s))`;
+      console.log(`Chromium ${module}, the worker alone, fresh browser ${r + 1}: first build ${ms(w.core.buildSeconds)} + ` +
+        `first training ${ms(w.trainCore)} (core calls) = ${(core / nat).toFixed(1)}x native; ` +
+        `Q-table ${w.hash === native.hash ? 'the same as native' : `DIFFERENT (${w.hash} against ${native.hash})`}`);
+    }
+    summary.push(`${module}, the worker alone, ${runs} fresh browsers: the core calls ${ratios(coreRatios)} native`);
+  }
+} finally {
+  root.server.close();
 }
 for (const line of summary) console.log(line);
