@@ -373,6 +373,16 @@ TEST(GridImage, ColoursAndMapping) {
         ++green;
     }
     EXPECT_GT(green, 0);
+    // and no other pixel is marked (the marks come from the search's workers, not the tiles)
+    int green_pixels = 0, red_pixels = 0;
+    for (int y = 0; y < img.height; ++y)
+        for (int x = 0; x < img.width; ++x) {
+            const uint8_t* p = px(y, x);
+            green_pixels += p[0] == 0 && p[1] == 200 && p[2] == 0;
+            red_pixels += p[0] == 230 && p[1] == 0 && p[2] == 0;
+        }
+    EXPECT_EQ(green_pixels, green);
+    EXPECT_EQ(red_pixels, int(selected.size()));
     // the trivial diagonal (a window against itself: frame_b = frame_a + k - 1) is black
     const uint8_t* d = px(100, 100);
     EXPECT_EQ(d[0], 0);

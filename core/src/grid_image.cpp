@@ -54,11 +54,9 @@ void GridPainter::begin(const std::vector<PointClouds>& clips, const TransitionO
     const size_t pixels = size_t(img_.width) * size_t(img_.height);
     img_.distance.assign(pixels, std::numeric_limits<float>::infinity());
     img_.mark.assign(pixels, GridMark::None);
-    threshold_ = o.threshold;
-    gap_ = o.min_gap > 0 ? o.min_gap : o.window;
 }
 
-// The minimum per pixel, and the tile's local minima by find_transitions' own rule.
+// The minimum per pixel.
 void GridPainter::visit(const GridTile& t) {
     const std::vector<int>& off = img_.offset;
     const int k = img_.window, W = img_.width;
@@ -69,13 +67,16 @@ void GridPainter::visit(const GridTile& t) {
         const float* d = t.distance + size_t(i - t.i0) * t.cols + (t.core_j0 - t.j0);
         for (int c = 0; c < t.core_cols; ++c) row[col_pixel_[c]] = std::min(row[col_pixel_[c]], d[c]);
     }
-    tile_minima_.clear();
-    tile_local_minima(t, off[t.clip_a + 1] - off[t.clip_a], off[t.clip_b + 1] - off[t.clip_b], k, gap_, tile_minima_);
-    for (const Transition& x : tile_minima_)
-        if (threshold_ <= 0 || x.distance < threshold_) {
-            mark(x, GridMark::LocalMinimum);
-            ++img_.local_minima;
-        }
+}
+
+// The search's own local minima (find_transitions' workers found them; their positions are the
+// picture's stacked ones), so the picture never recomputes them.
+void GridPainter::minima(const std::vector<GridMinimum>& found) {
+    for (const GridMinimum& m : found) {
+        GridMark& at = img_.mark[size_t(m.row / uint32_t(img_.block)) * size_t(img_.width) + m.col / uint32_t(img_.block)];
+        at = std::max(at, GridMark::LocalMinimum);
+    }
+    img_.local_minima += int(found.size());
 }
 
 void GridPainter::pool(const ShardExchange& x) {
@@ -158,8 +159,12 @@ TransitionSearch grid_pass(const std::vector<PointClouds>& clips, const Transiti
     ++g_grid_passes;
     if (painter) painter->begin(clips, o);
     TileVisitor draw;
-    if (painter) draw = [painter](const GridTile& t) { painter->visit(t); };
-    TransitionSearch search = find_transitions(clips, o, progress, draw);
+    MinimaVisitor mark;
+    if (painter) {
+        draw = [painter](const GridTile& t) { painter->visit(t); };
+        mark = [painter](const std::vector<GridMinimum>& found) { painter->minima(found); };
+    }
+    TransitionSearch search = find_transitions(clips, o, progress, draw, mark);
     if (painter && o.exchange) painter->pool(*o.exchange);
     if (painter) painter->finish(search.selected);
     return search;

@@ -51,15 +51,11 @@ void tile_local_minima(const GridTile& t, int rows_a, int cols_b, int k, int gap
 
 namespace {
 
-// A local minimum by stacked grid position: row = first row of clip a + frame_a, col = first
-// column of clip b + (frame_b - (k - 1)), with all clips' windows stacked. Ordering candidates by
-// (d, row, col) is ordering transitions by (distance, clip_a, frame_a, clip_b, frame_b).
-struct Candidate {
-    float d;
-    uint32_t row, col;
-};
+// A local minimum by stacked grid position (transitions.hpp). Ordering candidates by
+// (distance, row, col) is ordering transitions by (distance, clip_a, frame_a, clip_b, frame_b).
+using Candidate = GridMinimum;
 bool by_value(const Candidate& x, const Candidate& y) {
-    if (x.d != y.d) return x.d < y.d;
+    if (x.distance != y.distance) return x.distance < y.distance;
     if (x.row != y.row) return x.row < y.row;
     return x.col < y.col;
 }
@@ -90,7 +86,7 @@ struct GridShape {
         t.frame_a = int(c.row) - off[t.clip_a];
         t.clip_b = clip_of(c.col);
         t.frame_b = int(c.col) - off[t.clip_b] + k - 1;
-        t.distance = c.d;
+        t.distance = c.distance;
         return t;
     }
 };
@@ -170,21 +166,24 @@ struct MinimaScratch {
 // finds the cut-off for a second pass if not.
 class CandidateStore {
 public:
-    // fixed_budget 0 = automatic; only candidates in buckets <= max_bucket are kept.
-    CandidateStore(int64_t fixed_budget, double ratio, bool keep_all, uint32_t max_bucket = UINT32_MAX)
-        : fixed_(fixed_budget), ratio_(ratio), keep_all_(keep_all), max_bucket_(max_bucket) {}
+    // fixed_budget 0 = automatic; only candidates in buckets <= max_bucket are kept; `seen`, if
+    // given, is shown every tile's candidates (under the store's lock).
+    CandidateStore(int64_t fixed_budget, double ratio, bool keep_all, uint32_t max_bucket = UINT32_MAX,
+                   MinimaVisitor seen = {})
+        : fixed_(fixed_budget), ratio_(ratio), keep_all_(keep_all), max_bucket_(max_bucket), seen_(std::move(seen)) {}
 
     [[gnu::noinline]] void add(std::vector<Candidate>& found) {
         std::lock_guard<std::mutex> lock(mu_);
+        if (seen_ && !found.empty()) seen_(found);
         count_ += int64_t(found.size());
         for (const Candidate& c : found) {
-            const uint32_t b = bucket(c.d);
+            const uint32_t b = bucket(c.distance);
             if (b >= hist_.size()) hist_.resize(std::max(size_t(b) + 1, std::min(kFiniteBuckets, 2 * hist_.size())), 0);
             ++hist_[b];
         }
         if (keep_all_) all_.insert(all_.end(), found.begin(), found.end());
         for (const Candidate& c : found)
-            if (bucket(c.d) <= max_bucket_ && (!cut_set_ || by_value(c, cut_))) kept_.push_back(c);
+            if (bucket(c.distance) <= max_bucket_ && (!cut_set_ || by_value(c, cut_))) kept_.push_back(c);
         found.clear();
         if (int64_t(kept_.size()) > budget()) prune();
     }
@@ -217,6 +216,7 @@ private:
     const double ratio_;
     const bool keep_all_;
     const uint32_t max_bucket_;
+    const MinimaVisitor seen_;
     std::mutex mu_;
     std::vector<int64_t> hist_;
     std::vector<Candidate> kept_, all_;
@@ -334,7 +334,7 @@ void check_options(const std::vector<PointClouds>& clips, const TransitionOption
 }  // namespace
 
 TransitionSearch find_transitions(const std::vector<PointClouds>& clips, const TransitionOptions& o,
-                                  const Progress& progress, const TileVisitor& also) {
+                                  const Progress& progress, const TileVisitor& also, const MinimaVisitor& minima) {
     const auto t0 = std::chrono::steady_clock::now();
     check_options(clips, o);
     GridShape g;
@@ -345,7 +345,7 @@ TransitionSearch find_transitions(const std::vector<PointClouds>& clips, const T
     for (const PointClouds& c : clips) g.off.push_back(g.off.back() + (c.frames - o.window + 1));
 
     TransitionSearch out;
-    CandidateStore store(o.max_candidates, o.ratio, o.keep_minima);
+    CandidateStore store(o.max_candidates, o.ratio, o.keep_minima, UINT32_MAX, minima);
     out.grid = stream_grid(clips, o, g, store, also, progress);
     out.pairs = out.grid.pairs;
     std::vector<Candidate> best;

@@ -35,14 +35,17 @@ struct GridImage {
 };
 
 // The sink of one grid pass: visit() sees every tile (with its one-entry halo) and keeps the
-// minimum per pixel and the local minima (the same rule and threshold as find_transitions);
-// finish() adds the selected transitions and turns it all into colours.
+// minimum per pixel, minima() marks the local minima the search found (find_transitions'
+// `minima`: from its workers, one call at a time, while visit() runs on the calling thread; the
+// two write different arrays); finish() adds the selected transitions and turns it all into
+// colours.
 class GridPainter {
 public:
     explicit GridPainter(int max_size = 1024);  // bounds width and height; InputError when < 1
     // Sizes the picture for these clips and options; called before the pass.
     void begin(const std::vector<PointClouds>& clips, const TransitionOptions& options);
     void visit(const GridTile& tile);
+    void minima(const std::vector<GridMinimum>& found);
     // A sharded build (collective: every process calls it): each process painted its shard's
     // tiles; rank 0 ends with the picture of the whole grid (minimum per pixel, strongest mark,
     // summed minima), the others keep their part.
@@ -57,11 +60,8 @@ private:
     void map_pixels();
 
     int max_size_;
-    double threshold_ = 0;
-    int gap_ = 0;
     GridImage img_;
     std::vector<int> col_pixel_;
-    std::vector<Transition> tile_minima_;
 };
 
 // The one pass over the grid of a build: find_transitions(clips, options), with `painter` (if

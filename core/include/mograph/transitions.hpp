@@ -21,6 +21,15 @@ struct Transition {
     PlanarTransform align;  // maps clip b's window onto clip a's (Eq.1); set for `selected` only
 };
 
+// A local minimum of the grid by its stacked position, all clips' windows stacked: row = first
+// row of clip a + frame_a, col = first column of clip b + (frame_b - (k - 1)). The grid
+// picture's coordinates (GridImage: pixel = position / block).
+struct GridMinimum {
+    float distance;
+    uint32_t row, col;
+};
+using MinimaVisitor = std::function<void(const std::vector<GridMinimum>&)>;
+
 // How the processes of a sharded build (one per GridShard, e.g. MPI ranks) pool what their
 // shards found. Core knows no MPI: the CLI fills these in (cli/mpi_exchange.cpp). Every process
 // calls find_transitions with the same clips and options; rank 0 (shard.index 0) ends with the
@@ -76,10 +85,13 @@ struct TransitionSearch {
 // keeps only the smallest ones (memory O(threads x tile^2 + frames x points + selected)); the
 // selected ones are then recomputed in double on the workers.
 // `also`, if given, sees every grid tile too (with its one-entry halo), e.g. to draw the grid: on
-// the calling thread, in for_each_grid_tile's order, exactly as for_each_grid_tile calls `visit`
-// (with a second grid pass, only the first pass is shown to it).
+// the calling thread, in for_each_grid_tile's order, exactly as for_each_grid_tile calls `visit`.
+// `minima`, if given, gets every local minimum the search counts (not trivial, below the
+// threshold), a tile's at a time as the workers find them: one call at a time, from any thread,
+// in no fixed order. Both see the first grid pass only (a second pass finds the same minima).
 TransitionSearch find_transitions(const std::vector<PointClouds>& clips, const TransitionOptions& options,
-                                  const Progress& progress = {}, const TileVisitor& also = {});
+                                  const Progress& progress = {}, const TileVisitor& also = {},
+                                  const MinimaVisitor& minima = {});
 
 // The local-minimum rule on one tile with a halo of at least 1 (exposed for tests): appends the
 // core entries that are local minima and not trivial.
