@@ -45,11 +45,27 @@ add_custom_command(TARGET mograph_wasm POST_BUILD
 # grid spreads its tiles over min(8, navigator.hardwareConcurrency) workers, pre-started in a pool so
 # that blocking joins work; the page must be cross-origin isolated (COOP/COEP) to run it.
 option(MOGRAPH_WASM_THREADS "also build the -pthread module mograph-mt" ON)
-# Emscripten 3.1.6's -pthread libraries with wasm exceptions catch no typed exception (a throw
-# reaches only catch (...), so every error would read "unknown error"); its JS-based exceptions
-# catch them. Errors are rare and the hot loops have no landing pads, so this costs little.
-set(MOGRAPH_WASM_MT_EH -fexceptions)
+# Wasm exceptions here too. With -pthread, Emscripten 3.1.6's libunwind declares the landing-pad
+# context (__wasm_lpad_context) thread_local, while clang 14's landing pads write it as a plain
+# global: the personality routine then reads an empty context, and a throw reaches only
+# catch (...) ("unknown error" for every error). So the module links its own build of that one
+# file (the toolchain's Unwind-wasm.c) with thread_local defined away, which matches the
+# compiler. Only the calling thread makes typed catches (the session's parsing); the pool's tasks
+# catch (...) only (grid_engine.cpp), which reads no context, so one context is enough. With
+# JavaScript exceptions instead, every call that may throw past a destructor went out to
+# JavaScript and back: the walker's first build spent about a third of its time there.
+set(MOGRAPH_WASM_MT_EH -fwasm-exceptions)
+set(MOGRAPH_UNWIND_WASM ${EMSCRIPTEN_ROOT_PATH}/system/lib/libunwind/src/Unwind-wasm.c)
+if(MOGRAPH_WASM_THREADS AND NOT EXISTS ${MOGRAPH_UNWIND_WASM})
+  message(FATAL_ERROR "the threaded module needs Emscripten's ${MOGRAPH_UNWIND_WASM} (see the comment above it)")
+endif()
 if(MOGRAPH_WASM_THREADS)
+  add_library(mograph_unwind_mt OBJECT ${MOGRAPH_UNWIND_WASM})
+  target_include_directories(mograph_unwind_mt PRIVATE ${EMSCRIPTEN_ROOT_PATH}/system/lib/libunwind/include)
+  # the flags Emscripten builds libunwind-mt-except with (tools/system_libs.py), and no thread_local
+  target_compile_options(mograph_unwind_mt PRIVATE -pthread -fwasm-exceptions -Oz -D_Thread_local=)
+  target_compile_definitions(mograph_unwind_mt PRIVATE NDEBUG __USING_WASM_EXCEPTIONS__
+    _LIBUNWIND_DISABLE_VISIBILITY_ANNOTATIONS)
   add_library(mograph_core_mt STATIC ${MOGRAPH_CORE_SOURCES})
   target_include_directories(mograph_core_mt PUBLIC ${CMAKE_SOURCE_DIR}/core/include)
   target_include_directories(mograph_core_mt SYSTEM PRIVATE /usr/include/stb)
@@ -63,7 +79,7 @@ if(MOGRAPH_WASM_THREADS)
   set_source_files_properties(${CMAKE_SOURCE_DIR}/core/src/grid_kernel_wasm.cpp
     PROPERTIES COMPILE_OPTIONS "${MOGRAPH_KERNEL_FLAGS}")
   set(MOGRAPH_POOL "typeof navigator!='undefined'&&navigator.hardwareConcurrency?Math.min(8,navigator.hardwareConcurrency):typeof require=='function'?Math.min(8,require('os').cpus().length):4")
-  add_executable(mograph_wasm_mt bindings.cpp)
+  add_executable(mograph_wasm_mt bindings.cpp $<TARGET_OBJECTS:mograph_unwind_mt>)
   target_link_libraries(mograph_wasm_mt PRIVATE mograph_core_mt)
   target_compile_options(mograph_wasm_mt PRIVATE ${MOGRAPH_WASM_MT_EH} -Wall -Wextra -pthread)
   target_link_options(mograph_wasm_mt PRIVATE ${MOGRAPH_WASM_MT_EH} --bind -O3 ${MOGRAPH_WASM_INLINING} -pthread

@@ -135,8 +135,10 @@ void GridPainter::colour() {
         } else if (img_.mark[p] == GridMark::LocalMinimum) {
             px[0] = 0, px[1] = 200, px[2] = 0;
         } else {
+            // rounded half up, as lround does for these (>= 0) but inline: in the browser
+            // lround is a call into libc per pixel (0.7 ms of the walker's first build)
             const double g = std::sqrt(std::min(1.0, double(img_.distance[p]) / img_.grey_scale));
-            px[0] = px[1] = px[2] = uint8_t(std::lround(255.0 * g));
+            px[0] = px[1] = px[2] = uint8_t(int(255.0 * g + 0.5));
         }
     }
 }
