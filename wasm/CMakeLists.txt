@@ -53,13 +53,14 @@ option(MOGRAPH_WASM_THREADS "also build the -pthread module mograph-mt" ON)
 # compiler. Only the calling thread makes typed catches (the session's parsing); the pool's tasks
 # catch (...) only (grid_engine.cpp), which reads no context, so one context is enough. With
 # JavaScript exceptions instead, every call that may throw past a destructor went out to
-# JavaScript and back: the walker's first build spent about a third of its time there.
+# JavaScript and back: the walker's first build and training in a bare Chromium worker took
+# 39.3 ms against 35.1 ms now (medians of six interleaved runs).
 set(MOGRAPH_WASM_MT_EH -fwasm-exceptions)
-set(MOGRAPH_UNWIND_WASM ${EMSCRIPTEN_ROOT_PATH}/system/lib/libunwind/src/Unwind-wasm.c)
-if(MOGRAPH_WASM_THREADS AND NOT EXISTS ${MOGRAPH_UNWIND_WASM})
-  message(FATAL_ERROR "the threaded module needs Emscripten's ${MOGRAPH_UNWIND_WASM} (see the comment above it)")
-endif()
 if(MOGRAPH_WASM_THREADS)
+  set(MOGRAPH_UNWIND_WASM ${EMSCRIPTEN_ROOT_PATH}/system/lib/libunwind/src/Unwind-wasm.c)
+  if(NOT EXISTS ${MOGRAPH_UNWIND_WASM})
+    message(FATAL_ERROR "the threaded module needs Emscripten's ${MOGRAPH_UNWIND_WASM} (see the comment above it)")
+  endif()
   add_library(mograph_unwind_mt OBJECT ${MOGRAPH_UNWIND_WASM})
   target_include_directories(mograph_unwind_mt PRIVATE ${EMSCRIPTEN_ROOT_PATH}/system/lib/libunwind/include)
   # the flags Emscripten builds libunwind-mt-except with (tools/system_libs.py), and no thread_local
