@@ -6,6 +6,7 @@
 import * as THREE from 'three';
 
 const UP = new THREE.Vector3(0, 1, 0);
+const MARK_STEP = 0.01;  // metres between a planted foot's discs: under a disc's radius (2.8 cm), so a slide stays one streak
 
 // Bone radius (metres) from the parent joint's name: the usual BVH / Mixamo / CMU names.
 const RADII = [
@@ -177,8 +178,10 @@ export class Character {
     }
   }
 
-  // One disc per foot per planted frame, where it stood: a clean plant stacks into one footprint,
-  // a sliding foot draws a streak.
+  // A disc where a planted foot stood, and another each time it has moved MARK_STEP from the
+  // last one: a clean plant is one footprint, a sliding foot draws a streak. (A disc per planted
+  // frame was 2163 blended discs on the walker, 165 now: in software rendering they cost a
+  // third of each frame.)
   #footMarks(c) {
     this.contacts = c.markers ? null : footContacts(c);
     this.marks.count = 0;
@@ -196,9 +199,14 @@ export class Character {
     let i = 0;
     feet.forEach((j, k) => {
       col.set(isLeft(c.names?.[j] ?? '') ? '#e8590c' : '#1c7ed6');
+      let lastX = Infinity, lastZ = Infinity;
       for (let f = 0; f < c.frames; f++) {
         if (!contact[k][f]) continue;
-        m.makeTranslation(c.xyz[(f * J + j) * 3], 0.003 + 0.0001 * k, c.xyz[(f * J + j) * 3 + 2]);
+        const x = c.xyz[(f * J + j) * 3], z = c.xyz[(f * J + j) * 3 + 2];
+        if (Math.hypot(x - lastX, z - lastZ) < MARK_STEP) continue;
+        lastX = x;
+        lastZ = z;
+        m.makeTranslation(x, 0.003 + 0.0001 * k, z);
         this.marks.setMatrixAt(i, m);
         this.marks.setColorAt(i++, col);
       }
