@@ -115,6 +115,13 @@ test('plan view after exp 2-2 (relative): the replay square, its points, the dot
   assert.equal(dot.f, 123);
   assert.equal(dot.d.frame, 123);
   assert.ok(Math.abs(dot.cx - pts[123][0]) < 0.11 && Math.abs(dot.cy - pts[123][1]) < 0.11, `dot ${dot.cx},${dot.cy} vs ${pts[123]}`);
+  // The dot is drawn in its own SVG layer (moving it does not repaint the plan), laid exactly over the plan.
+  const boxes = await page.evaluate(() => [...document.querySelectorAll('#plan-host svg')].map((e) => {
+    const r = e.getBoundingClientRect();
+    return [e.getAttribute('class'), r.x, r.y, r.width, r.height];
+  }));
+  assert.deepEqual(boxes.map((b) => b[0]), ['plan-svg', 'plan-dot']);
+  assert.deepEqual(boxes[1].slice(1), boxes[0].slice(1), 'the dot layer lies over the plan');
   await page.evaluate(() => window.app.playback.play());
 
   // Training episode 1 and the last episode (the seed's pairs of figures).
@@ -142,6 +149,7 @@ test('plan view after exp 2-2 (relative): the replay square, its points, the dot
   const svgText = readFileSync(await svgDl.path(), 'utf8');
   assert.match(svgText, /^<svg[^>]*xmlns="http:\/\/www.w3.org\/2000\/svg"/);
   assert.equal((svgText.match(/<polyline class="path/g) ?? []).length, segs.length);
+  assert.equal((svgText.match(/<circle class="dot"/g) ?? []).length, 1, 'the downloaded plan holds the dot');
   const [pngDl] = await Promise.all([page.waitForEvent('download'), page.click('#plan-png')]);
   const png = readFileSync(await pngDl.path());
   assert.equal(png.subarray(1, 4).toString(), 'PNG');
