@@ -19,6 +19,7 @@ namespace {
 
 struct Run {
     double build_ms = 0, train_ms = 0;
+    double graph_ms = 0, grid_ms = 0;  // the core's own clock: the graph build and its grid stage
     std::string q_hash;
 };
 
@@ -34,9 +35,11 @@ Run page_run() {
     Run r;
     const nlohmann::json params = {{"window_seconds", 0.333}, {"ratio", 0.2}, {"threshold", 0}, {"blend_seconds", 0}, {"fps", 30}};
     auto t0 = std::chrono::steady_clock::now();
-    s.build_graph(params, {}, 512, /*elements=*/false);  // as buildGraphColumns: nodes and edges as columns
+    const nlohmann::json summary = s.build_graph(params, {}, 512, /*elements=*/false);  // as buildGraphColumns
     const GraphColumns columns = s.graph_columns();
     r.build_ms = ms_since(t0);
+    r.graph_ms = 1e3 * summary["report"]["seconds"].get<double>();
+    r.grid_ms = 1e3 * summary["report"]["stage_seconds"]["grid"].get<double>();
     s.start_training({{"schedule", "10000:+x"}, {"mode", "relative"}, {"seed", 1}, {"max_steps", 50}, {"start", "random"}});
     for (bool done = false; !done;) {
         t0 = std::chrono::steady_clock::now();
@@ -54,6 +57,7 @@ int main() {
     std::printf("walker, the page's calls natively (grid picture 512 px, exp 1, 10000 episodes in chunks of 250), q hash %s\n",
                 first.q_hash.c_str());
     std::printf("first run: build %.1f ms, training %.1f ms\n", first.build_ms, first.train_ms);
+    std::printf("first run's build: graph %.1f ms, its grid %.1f ms\n", first.graph_ms, first.grid_ms);
     std::printf("warm run: build %.1f ms, training %.1f ms\n", warm.build_ms, warm.train_ms);
     return first.q_hash == warm.q_hash ? 0 : 1;
 }

@@ -314,7 +314,7 @@ function showTrained(r) {
   status.curvePoints = curve.points;
   status.hash = r.q_hash;
   Object.assign(status.training, { done: r.done, running: false, seconds: r.seconds, coreSeconds: r.coreSeconds ?? null,
-    cancelled: r.cancelled });
+    coreWindow: r.coreWindow ?? null, cancelled: r.cancelled });
   $('train-progress').style.width = '100%';
   if (r.where === 'server') {
     // The Q-table hash is recomputed here from the loaded values: equal only if every bit came.

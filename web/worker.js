@@ -72,6 +72,7 @@ function transferables(value, out = []) {
 const gridPasses = () => self.Module.gridPasses();
 
 const now = () => performance.now();
+const epochs = (...ts) => ts.map((t) => performance.timeOrigin + t);
 // Between training slices: lets a 'cancel' message in. A MessageChannel round trip, not
 // setTimeout(0): browsers clamp nested timers to 4 ms, which was most of a short training run
 // (40 chunks of 0.2 ms work each). The only wake-up the worker makes itself, and it is counted.
@@ -119,8 +120,12 @@ const commands = {
     const t1 = now();
     const grid = check(session.gridPixels());
     // core: the build call and its summary (bench_first_run times the same natively), then the
-    // picture's pixels
-    return { summary, grid, gridPasses: gridPasses(), core: { buildSeconds: (t1 - t0) / 1000, pictureSeconds: (now() - t1) / 1000 } };
+    // picture's pixels; graphSeconds and stageSeconds: the core's own clock inside the call (the
+    // graph build alone and its stages, from the summary's report)
+    // window: when the call ran, in ms since the epoch (a bench lines it up with a browser trace)
+    const report = summary.report ?? {};
+    return { summary, grid, gridPasses: gridPasses(), core: { buildSeconds: (t1 - t0) / 1000, pictureSeconds: (now() - t1) / 1000,
+      graphSeconds: report.seconds ?? null, stageSeconds: report.stage_seconds ?? null, window: epochs(t0, t1) } };
   },
   // A graph built by mograph-server (graph_io binary from GET /api/graphs/{id}/graph): no picture
   // here, the page shows the server's.
@@ -139,7 +144,7 @@ const commands = {
     const t0 = now();
     const start = check(session.startTraining(JSON.stringify(spec)));
     const total = start.episodes;
-    let done = 0, coreMs = 0;
+    let done = 0, coreMs = 0, first = null, last = null;
     const size = Math.max(1, chunk ?? 200);
     while (done < total) {
       const sliceEnd = now() + 40;
@@ -147,7 +152,9 @@ const commands = {
       do {
         const c0 = now();
         const r = check(session.trainChunk(size));
-        coreMs += now() - c0;
+        last = now();
+        first ??= c0;
+        coreMs += last - c0;
         done = r.done;
         for (const x of r.returns) returns.push(x);
       } while (done < total && now() < sliceEnd);
@@ -157,8 +164,9 @@ const commands = {
       await yieldToEvents();
       if (cancelRequested) break;
     }
+    // coreWindow: from the first chunk's start to the last one's end, in ms since the epoch
     return { done, total, seconds: (now() - t0) / 1000, coreSeconds: coreMs / 1000, q_hash: session.qHash(),
-      cancelled: done < total, deprecated: start.deprecated ?? [] };
+      coreWindow: first === null ? null : epochs(first, last), cancelled: done < total, deprecated: start.deprecated ?? [] };
   },
   async valueIteration() {
     return check(session.valueIteration());

@@ -13,7 +13,11 @@
 // what the core's first run costs in the browser when nothing else takes the cores. Where WebGL
 // runs in software (headless here), the page's browser spends 1-1.9 of the 2 cores in its GPU
 // process while the page loads and while the walker plays (bench-page-cpu.mjs), and the page's
-// core calls share the cores with it. Asserts nothing (timings vary).
+// core calls share the cores with it. MOGRAPH_BENCH_TRACE=1 records a browser trace of each page
+// run (two cheap categories) and prints how long the GPU process's and the page's main threads
+// were busy while the first build and the first training ran, and how much of the former went to
+// presenting frames (SwapBuffers: in headless Chromium each frame is read back to the CPU).
+// Asserts nothing (timings vary).
 //   node tests/js/bench-cold-browser.mjs [runs (default 3)]   (MOGRAPH_BENCH_TAB=first: see pageRun)
 import { execFileSync } from 'node:child_process';
 import { existsSync } from 'node:fs';
@@ -32,7 +36,9 @@ for (const f of [cli, firstRun]) if (!existsSync(f)) throw new Error(`native bui
 function nativeFirstRun() {
   const out = execFileSync(firstRun, { encoding: 'utf8' });
   const [, build, train] = out.match(/^first run: build ([0-9.]+) ms, training ([0-9.]+) ms$/m);
-  return { build: Number(build) / 1e3, train: Number(train) / 1e3, hash: out.match(/q hash (\w+)/)[1] };
+  const [, graph, grid] = out.match(/^first run's build: graph ([0-9.]+) ms, its grid ([0-9.]+) ms$/m);
+  return { build: Number(build) / 1e3, train: Number(train) / 1e3, graph: Number(graph) / 1e3, grid: Number(grid) / 1e3,
+    hash: out.match(/q hash (\w+)/)[1] };
 }
 
 // A fresh browser: nothing compiled or cached yet. The page opens in the window's second tab, 3 s
@@ -52,10 +58,41 @@ async function freshTab(browser) {
   }
   return context.newPage();
 }
+// Busy time of the GPU process's and the renderer's main threads in each window (epoch ms; trace
+// times are the monotonic clock in microseconds, tied to the epoch by one reading of both here).
+const tracing = process.env.MOGRAPH_BENCH_TRACE === '1';
+function busyIn(traceJson, windows, monoUs, epochMs) {
+  const events = JSON.parse(traceJson).traceEvents;
+  const threads = {};
+  for (const e of events) if (e.ph === 'M' && e.name === 'thread_name') threads[`${e.pid}/${e.tid}`] = e.args.name;
+  const toUs = (epoch) => monoUs + (epoch - epochMs) * 1e3;
+  const out = {};
+  for (const [key, w] of Object.entries(windows)) {
+    if (!w) continue;
+    const [a, b] = w.map(toUs);
+    const busy = { gpu: 0, swap: 0, page: 0 };
+    for (const e of events) {
+      if (e.ph !== 'X' || !e.dur) continue;
+      const d = Math.min(b, e.ts + e.dur) - Math.max(a, e.ts);
+      if (d <= 0) continue;
+      const thread = threads[`${e.pid}/${e.tid}`];
+      if (e.name === 'ThreadControllerImpl::RunTask' && thread === 'CrGpuMain') busy.gpu += d / 1e3;
+      if (e.name === 'ThreadControllerImpl::RunTask' && thread === 'CrRendererMain') busy.page += d / 1e3;
+      if (e.name === 'SkiaOutputSurfaceImplOnGpu::SwapBuffers') busy.swap += d / 1e3;
+    }
+    out[key] = { ms: (w[1] - w[0]), ...busy };
+  }
+  return out;
+}
+const busyText = (name, x) => !x ? '' : `; while the ${name} ran (${x.ms.toFixed(0)} ms) the GPU process's main thread was busy ` +
+  `${x.gpu.toFixed(0)} ms (presenting frames ${x.swap.toFixed(0)} ms), the page's main thread ${x.page.toFixed(0)} ms`;
+
 async function pageRun(url) {
   const browser = await launchFresh();
   try {
     const page = await freshTab(browser);
+    if (tracing) await browser.startTracing(page, { categories: ['toplevel', 'viz'] });
+    const monoUs = Number(process.hrtime.bigint() / 1000n), epochMs = performance.timeOrigin + performance.now();
     const t0 = Date.now();
     await page.goto(url);
     await page.waitForFunction(() => window.appStatus?.ready || window.appStatus?.error, null, { timeout: 120000 });
@@ -66,8 +103,10 @@ async function pageRun(url) {
     await page.waitForFunction(() => window.appStatus.training && !window.appStatus.training.running && !window.appStatus.busy, null, { timeout: 120000 });
     const s = await page.evaluate(() => JSON.parse(JSON.stringify(window.appStatus)));
     if (s.error || s.errors) throw new Error(`page error: ${s.error ?? s.lastError}`);
+    const busy = tracing ? busyIn((await browser.stopTracing()).toString(), { build: s.graph.core.window, training: s.training.coreWindow },
+      monoUs, epochMs) : {};
     return { ready, build: s.graph.seconds, train: s.training.seconds, core: s.graph.core, trainCore: s.training.coreSeconds,
-      module: s.wasm.module, threads: s.wasm.threads, hash: s.hash };
+      module: s.wasm.module, threads: s.wasm.threads, hash: s.hash, busy };
   } finally {
     await browser.close();
   }
@@ -77,7 +116,13 @@ const best = (list) => list.reduce((a, b) => (a.build + a.train <= b.build + b.t
 const native = best([0, 1, 2].map(() => nativeFirstRun()));
 const cliTimes = best([0, 1, 2].map(() => nativeBuildAndTrain(cli)));
 const ms = (x) => `${(x * 1e3).toFixed(0)} ms`;
-console.log(`native, the page's calls (bench_first_run, best of 3 fresh processes): build ${ms(native.build)} + ` +
+// Inside the build call, by the core's own clock: the graph build, its grid stage, and the rest
+// of the call (parsing the params, the summary and its columns, crossing into JS).
+const ms1 = (x) => `${(x * 1e3).toFixed(1)} ms`;
+const inside = (core) => `graph ${ms1(core.graphSeconds)}, its grid ${ms1(core.stageSeconds.grid)}, the rest of the call ` +
+  `${ms1(core.buildSeconds - core.graphSeconds)}`;
+console.log(`native, the page's calls (bench_first_run, best of 3 fresh processes): build ${ms(native.build)} (` +
+  `${inside({ buildSeconds: native.build, graphSeconds: native.graph, stageSeconds: { grid: native.grid } })}) + ` +
   `training ${ms(native.train)}; the CLI's stage timings: build ${ms(cliTimes.build)} + train ${ms(cliTimes.train)}`);
 const { server, url } = await startStaticServer(resolve(repoRoot, 'web'));
 const median = (xs) => { const v = [...xs].sort((a, b) => a - b), m = v.length >> 1; return v.length % 2 ? v[m] : (v[m - 1] + v[m]) / 2; };
@@ -95,10 +140,11 @@ try {
       pageRatios.push(total / nat);
       module = `${p.module} (${p.threads} thread(s))`;
       console.log(`Chromium ${p.module} (${p.threads} thread(s)), fresh browser ${r + 1}: page ready ${p.ready.toFixed(2)} s; ` +
-        `first build ${ms(p.build)} (core call ${ms(p.core.buildSeconds)}, picture ${ms(p.core.pictureSeconds)}) + ` +
+        `first build ${ms(p.build)} (core call ${ms(p.core.buildSeconds)}: ${inside(p.core)}; picture ${ms(p.core.pictureSeconds)}) + ` +
         `first training ${ms(p.train)} (core calls ${ms(p.trainCore)}) = ${(total / nat).toFixed(1)}x native as the page sees it, ` +
         `${(core / nat).toFixed(1)}x in the core calls (${(core / (cliTimes.build + cliTimes.train)).toFixed(1)}x the CLI's); ` +
-        `Q-table ${p.hash === native.hash ? 'the same as native' : `DIFFERENT (${p.hash} against ${native.hash})`}`);
+        `Q-table ${p.hash === native.hash ? 'the same as native' : `DIFFERENT (${p.hash} against ${native.hash})`}` +
+        busyText('first build', p.busy.build) + busyText('first training', p.busy.training));
     }
     summary.push(`${module}, ${runs} fresh browsers: the core calls ${ratios(coreRatios)} native; as the page sees it ${ratios(pageRatios)}`);
   }
@@ -130,7 +176,8 @@ try {
       const core = w.core.buildSeconds + w.trainCore, nat = native.build + native.train;
       coreRatios.push(core / nat);
       module = `${w.runtime.module} (${w.runtime.threads} thread(s))`;
-      console.log(`Chromium ${module}, the worker alone, fresh browser ${r + 1}: first build ${ms(w.core.buildSeconds)} + ` +
+      console.log(`Chromium ${module}, the worker alone, fresh browser ${r + 1}: first build ${ms(w.core.buildSeconds)} ` +
+        `(${inside(w.core)}) + ` +
         `first training ${ms(w.trainCore)} (core calls) = ${(core / nat).toFixed(1)}x native; ` +
         `Q-table ${w.hash === native.hash ? 'the same as native' : `DIFFERENT (${w.hash} against ${native.hash})`}`);
     }
