@@ -9,8 +9,9 @@
 // per run and the ratios, as the page sees it (messages, the grid picture, the learning curve's
 // updates included) and for the core calls alone, then each module's median and range over the
 // runs. Then the same worker without the page (tests/js/cold-worker.html: web/worker.js through
-// the page's compute.js, no 3D view, no DOM), its first calls made 1 s after its module is ready:
-// what the core's first run costs in the browser when nothing else takes the cores. Where WebGL
+// the page's compute.js, no 3D view, no DOM), its first calls made 1 s after its module is ready
+// (what the core's first run costs in the browser when nothing else takes the cores), then as soon
+// as it is ready (beside the browser's own start-up work, as in the page). Where WebGL
 // runs in software (headless here), the page's browser spends 1-1.9 of the 2 cores in its GPU
 // process while the page loads and while the walker plays (bench-page-cpu.mjs), and the page's
 // core calls share the cores with it. MOGRAPH_BENCH_TRACE=1 records a browser trace of each page
@@ -47,9 +48,11 @@ function nativeFirstRun() {
 // page's load and first build (page ready 2.7-3.1 s there, 2.0-2.3 s here). MOGRAPH_BENCH_TAB=first:
 // the page in the first tab, as this bench did before 2026-12-23's second stop.
 const firstTab = process.env.MOGRAPH_BENCH_TAB === 'first';
-// $MOGRAPH_JS_FLAGS: V8 flags, to see what the tiers cost (e.g. --no-liftoff); a user's browser
-// runs the defaults.
-const launchFresh = () => launch(process.env.MOGRAPH_JS_FLAGS ? [`--js-flags=${process.env.MOGRAPH_JS_FLAGS}`] : []);
+// $MOGRAPH_JS_FLAGS: V8 flags, to see what the tiers cost (e.g. --no-liftoff); $MOGRAPH_BROWSER_FLAGS:
+// more Chromium flags, space-separated (e.g. --disable-gpu-compositing). A user's browser runs the
+// defaults.
+const launchFresh = () => launch([...(process.env.MOGRAPH_JS_FLAGS ? [`--js-flags=${process.env.MOGRAPH_JS_FLAGS}`] : []),
+  ...(process.env.MOGRAPH_BROWSER_FLAGS?.split(' ').filter(Boolean) ?? [])]);
 async function freshTab(browser) {
   const context = await browser.newContext();
   if (!firstTab) {
@@ -168,21 +171,24 @@ async function workerRun(url) {
 }
 const root = await startStaticServer(repoRoot);
 try {
-  for (const query of ['', '&threads=1']) {
-    const coreRatios = [];
-    let module = '';
-    for (let r = 0; r < runs; r++) {
-      const w = await workerRun(`${root.url}tests/js/cold-worker.html?settle=1000${query}`);
-      const core = w.core.buildSeconds + w.trainCore, nat = native.build + native.train;
-      coreRatios.push(core / nat);
-      module = `${w.runtime.module} (${w.runtime.threads} thread(s))`;
-      console.log(`Chromium ${module}, the worker alone, fresh browser ${r + 1}: first build ${ms(w.core.buildSeconds)} ` +
-        `(${inside(w.core)}) + ` +
-        `first training ${ms(w.trainCore)} (core calls) = ${(core / nat).toFixed(1)}x native; ` +
-        `Q-table ${w.hash === native.hash ? 'the same as native' : `DIFFERENT (${w.hash} against ${native.hash})`}`);
+  // first calls 1 s after the module is ready (the browser's start-up work over), and at once
+  // (as in the page, where the walker's build follows the module's start)
+  for (const [settle, when] of [[1000, '1 s after its module is ready'], [0, 'as soon as its module is ready']])
+    for (const query of ['', '&threads=1']) {
+      const coreRatios = [];
+      let module = '';
+      for (let r = 0; r < runs; r++) {
+        const w = await workerRun(`${root.url}tests/js/cold-worker.html?settle=${settle}${query}`);
+        const core = w.core.buildSeconds + w.trainCore, nat = native.build + native.train;
+        coreRatios.push(core / nat);
+        module = `${w.runtime.module} (${w.runtime.threads} thread(s))`;
+        console.log(`Chromium ${module}, the worker alone, first calls ${when}, fresh browser ${r + 1}: ` +
+          `first build ${ms(w.core.buildSeconds)} (${inside(w.core)}) + ` +
+          `first training ${ms(w.trainCore)} (core calls) = ${(core / nat).toFixed(1)}x native; ` +
+          `Q-table ${w.hash === native.hash ? 'the same as native' : `DIFFERENT (${w.hash} against ${native.hash})`}`);
+      }
+      summary.push(`${module}, the worker alone, first calls ${when}, ${runs} fresh browsers: the core calls ${ratios(coreRatios)} native`);
     }
-    summary.push(`${module}, the worker alone, ${runs} fresh browsers: the core calls ${ratios(coreRatios)} native`);
-  }
 } finally {
   root.server.close();
 }
