@@ -153,27 +153,6 @@ test('the 3D view draws only after a change: a paused page stops drawing, a togg
   await page.evaluate(() => window.app.playback.play());
 });
 
-// The first draw with a new shader program asks the GPU process for it synchronously; with
-// software WebGL that held the page's main thread (and the worker's first graph, waiting behind
-// it) for 55-105 ms. A new clip's programs compile first (compileAsync), then it is drawn.
-test('a new clip is drawn only once its shader programs have compiled, without a draw that waits for them', async () => {
-  await idle();
-  const r = await page.evaluate(async () => {
-    const v = window.app.view;
-    const drawn0 = v.framesDrawn;
-    v.setClip(v.clip);  // its meshes (and the character's) are new objects
-    const drewAtOnce = v.render();
-    const compiling = v.compiling !== null;
-    await v.compiling;
-    await new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r)));
-    return { drewAtOnce, compiling, drawnAfter: v.framesDrawn - drawn0, extension: !!v.renderer.extensions.get('KHR_parallel_shader_compile') };
-  });
-  console.log(`# KHR_parallel_shader_compile: ${r.extension}`);
-  assert.equal(r.drewAtOnce, false, 'the view drew a new clip before its programs had compiled');
-  assert.ok(r.compiling, 'no compile started for the new clip');
-  assert.ok(r.drawnAfter >= 1, 'the new clip was not drawn once compiled');
-});
-
 test('training exp 1 with 2000 episodes fills the learning curve', async () => {
   await page.click('[data-preset="exp1"]');
   await page.fill('#train-rows tr:first-child input[type=number]', '2000');

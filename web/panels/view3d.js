@@ -1,8 +1,7 @@
 // 3D view: the skeleton (bones + joints) or markers on a checker floor, the root trajectory as a
 // line, an arrow for the target direction, OrbitControls and an optional follow camera.
 // Public surface: setClip(clip), showFrame(f), setOverlay(clip | null), setFollow(on),
-// setTrail(on), invalidate(), render(), camera, arrow, framesDrawn, webglVersion, compiling (the
-// promise of a new clip's shader programs, null once they are ready).
+// setTrail(on), invalidate(), render(), camera, arrow, framesDrawn, webglVersion.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/OrbitControls.js';
 import { SkeletonOverlay } from './skeleton-overlay.js';
@@ -39,8 +38,6 @@ export class View3D {
     this.follow = true;
     this.framesDrawn = 0;
     this.needsDraw = true;  // render() draws only after a change (see there)
-    this.needsCompile = true;  // new meshes: their programs compile before the next draw (render())
-    this.compiling = null;
 
     this.scene.add(new THREE.HemisphereLight('#ffffff', '#8a93a0', 2.2));
     const sun = new THREE.DirectionalLight('#ffffff', 1.4);
@@ -123,7 +120,6 @@ export class View3D {
     this.trail.geometry.dispose();
     this.trail.geometry = tg;
     this.lastRoot = null;
-    this.needsCompile = true;
     this.showFrame(0);
   }
 
@@ -200,26 +196,7 @@ export class View3D {
   // damping included), invalidate(). Each draw repaints the page, costly where WebGL runs in
   // software (headless Chromium: SwiftShader); drawing every animation frame kept the GPU
   // process busy on a paused page. Returns whether it drew.
-  //
-  // A new clip brings new meshes (its joints and bones, the character's capsules and foot marks),
-  // and the first draw with a new shader program asks the GPU process for its link status and
-  // uniforms, synchronously. In headless Chromium (software WebGL) that held the page's main
-  // thread 55-105 ms behind the frames the GPU process had queued, right after the first clip,
-  // and the worker's first graph waited in the page's queue behind it (a build of 36 ms arrived
-  // after 141 ms). So the programs compile first (three.js's compileAsync: with
-  // KHR_parallel_shader_compile it polls without blocking; SwiftShader lacks the extension, and
-  // there it gives the link a 10 ms head start), and the view draws once they are ready. In
-  // seven traced page loads since, no such wait came after the first build started (three of
-  // three before). setClip() may be wrapped (panels/character.js), so this starts at the next
-  // render().
   render() {
-    if (this.needsCompile) {
-      this.needsCompile = false;
-      const compiling = (this.compiling = this.renderer.compileAsync(this.scene, this.camera).then(() => {
-        if (this.compiling === compiling) this.compiling = null;
-      }));
-    }
-    if (this.compiling) return false;
     const moved = this.controls.update();
     if (!moved && !this.needsDraw) return false;
     this.needsDraw = false;
